@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(navee VERSION 0.1.0 LANGUAGES CXX)
+
+# navee: early-exit VLM engine guided by navigation context. See ../shared/docs/ARCHITECTURE.md
+# and docs/ for the design. Every dependency is a Debian 12 package (scripts/setup installs them).
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(NAVEE_WERROR "Treat warnings as errors (CI turns this on)" OFF)
+option(NAVEE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(NAVEE_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(NAVEE_BUILD_APPS "Build the navee command" ON)
+option(NAVEE_BUILD_TESTS "Build the tests" ON)
+option(NAVEE_BUILD_BENCH "Build the benchmarks" ON)
+# The ARM64 cross build only needs the library and the kernel tests.
+option(NAVEE_KERNELS_ONLY "Build only core + kernels (+ their tests)" OFF)
+
+include(cmake/NaveeWarnings.cmake)
+include(cmake/NaveeIsa.cmake)
+
+if(NAVEE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(fmt REQUIRED)
+
+enable_testing()
+add_subdirectory(src)
+if(NAVEE_BUILD_APPS AND NOT NAVEE_KERNELS_ONLY)
+  add_subdirectory(apps/navee)
+endif()
+if(NAVEE_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(NAVEE_BUILD_BENCH AND NOT NAVEE_KERNELS_ONLY)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,8 @@
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(navee_cli ${srcs})
+set_target_properties(navee_cli PROPERTIES OUTPUT_NAME navee RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_include_directories(navee_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(navee_cli PRIVATE navee CLI11::CLI11 nlohmann_json::nlohmann_json)
+navee_warnings(navee_cli)

@@ -1,0 +1,20 @@
+#pragma once
+// Each subcommand lives in its own file and adds itself to the top-level app through one of these.
+// A command's callback throws navee::Error on failure; main() prints it and exits non-zero.
+
+#include <CLI/CLI.hpp>
+
+namespace navee::cli {
+
+// Inspection (engine core)
+void register_info(CLI::App& app);
+void register_tokenize(CLI::App& app);
+void register_logits(CLI::App& app);
+void register_generate(CLI::App& app);
+void register_quantize(CLI::App& app);
+void register_bench_exits(CLI::App& app);
+
+// Navigation context (Lanelet2)
+void register_nav(CLI::App& app);
+
+}  // namespace navee::cli

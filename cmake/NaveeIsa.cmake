@@ -1,0 +1,38 @@
+# Per-ISA kernel files. A file named *_avx2.cpp, *_avx512.cpp or *_neon.cpp is compiled with that ISA's
+# flags only; the rest of the binary stays baseline, and src/kernels/cpu_features picks the variant at run
+# time. On a target that cannot run an ISA its files are left out of the build altogether.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  set(NAVEE_ARCH_X86 ON)
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64|arm64|ARM64")
+  set(NAVEE_ARCH_ARM64 ON)
+endif()
+
+set(NAVEE_AVX2_FLAGS -mavx2 -mfma -mf16c -mbmi2)
+set(NAVEE_AVX512_FLAGS -mavx512f -mavx512bw -mavx512vl -mavx512dq -mavx512vnni -mavx512bf16 -mavx2 -mfma -mf16c -mbmi2)
+set(NAVEE_NEON_FLAGS -march=armv8.2-a+dotprod+fp16)
+
+# navee_isa_sources(OUT_VAR file...) keeps the files this target can build and sets their flags.
+function(navee_isa_sources out)
+  set(kept)
+  foreach(f IN LISTS ARGN)
+    if(f MATCHES "_avx2\\.cpp$")
+      if(NAVEE_ARCH_X86)
+        set_source_files_properties(${f} PROPERTIES COMPILE_OPTIONS "${NAVEE_AVX2_FLAGS}")
+        list(APPEND kept ${f})
+      endif()
+    elseif(f MATCHES "_avx512\\.cpp$")
+      if(NAVEE_ARCH_X86)
+        set_source_files_properties(${f} PROPERTIES COMPILE_OPTIONS "${NAVEE_AVX512_FLAGS}")
+        list(APPEND kept ${f})
+      endif()
+    elseif(f MATCHES "_neon\\.cpp$")
+      if(NAVEE_ARCH_ARM64)
+        set_source_files_properties(${f} PROPERTIES COMPILE_OPTIONS "${NAVEE_NEON_FLAGS}")
+        list(APPEND kept ${f})
+      endif()
+    else()
+      list(APPEND kept ${f})
+    endif()
+  endforeach()
+  set(${out} ${kept} PARENT_SCOPE)
+endfunction()

@@ -1,0 +1,48 @@
+#pragma once
+// A fixed pool of worker threads for data-parallel loops. The calling thread takes part, so a pool of
+// size 1 runs everything inline. Workers spin briefly before sleeping because decode issues thousands of
+// small loops per second and a sleep/wake per loop would dominate.
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace navee {
+
+class ThreadPool {
+ public:
+  // n_threads <= 0 means std::thread::hardware_concurrency().
+  explicit ThreadPool(int n_threads = 0);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  int size() const { return n_threads_; }
+
+  // Calls fn(thread_index) once on each of the size() threads and returns when all have finished.
+  // Exceptions thrown by fn are rethrown here (the first one).
+  void run(const std::function<void(int thread_index)>& fn);
+
+  // Splits [0, n) into contiguous chunks of at least `grain` items, one range per thread.
+  void parallel_for(int64_t n, int64_t grain, const std::function<void(int64_t begin, int64_t end)>& fn);
+
+ private:
+  void worker_loop(int index);
+
+  int n_threads_;
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  const std::function<void(int)>* job_ = nullptr;
+  std::atomic<uint64_t> generation_{0};
+  std::atomic<int> pending_{0};
+  std::atomic<bool> stop_{false};
+  std::exception_ptr error_;
+  std::mutex error_mutex_;
+};
+
+}  // namespace navee

@@ -1,0 +1,45 @@
+#pragma once
+// GGUF writer (version 3): used by tests, tools, the bench model generator and `navee quantize`.
+
+#include <navee/core/dtype.hpp>
+#include <navee/gguf/value.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace navee::gguf {
+
+class Writer {
+ public:
+  // Metadata keeps insertion order; setting a key again replaces its value in place.
+  void set(std::string key, Value value);
+  void set_u32(std::string key, uint32_t v) { set(std::move(key), Value{v}); }
+  void set_i32(std::string key, int32_t v) { set(std::move(key), Value{v}); }
+  void set_f32(std::string key, float v) { set(std::move(key), Value{v}); }
+  void set_bool(std::string key, bool v) { set(std::move(key), Value{v}); }
+  void set_string(std::string key, std::string v) { set(std::move(key), Value{std::move(v)}); }
+
+  // ne in ggml order. `data` must hold dtype_row_bytes(type, ne[0]) * rows bytes; it is copied.
+  void add_tensor(std::string name, std::vector<int64_t> ne, DType type, std::span<const std::byte> data);
+
+  // Writes to `path` atomically (temporary file + rename), so a failure never leaves a partial file.
+  // Alignment comes from general.alignment when set, else 32.
+  void write(const std::filesystem::path& path) const;
+  std::vector<std::byte> to_bytes() const;
+
+ private:
+  struct Tensor {
+    std::string name;
+    std::vector<int64_t> ne;
+    DType type;
+    std::vector<std::byte> data;
+  };
+  std::vector<std::pair<std::string, Value>> metadata_;
+  std::vector<Tensor> tensors_;
+};
+
+}  // namespace navee::gguf

@@ -1,0 +1,56 @@
+#pragma once
+// The element-wise and attention operations of a llama-family block. Each has a scalar reference and,
+// where it pays, SIMD paths selected by cpu_features (tested against the reference).
+
+#include <navee/core/thread_pool.hpp>
+
+#include <cstdint>
+#include <span>
+
+namespace navee {
+
+// out = x / sqrt(mean(x^2) + eps) * weight   (one row of n; out may alias x)
+void rms_norm(const float* x, const float* weight, int64_t n, float eps, float* out);
+
+enum class RopeStyle {
+  Adjacent,  // llama: rotate pairs (2i, 2i+1)        — ggml LLAMA_ROPE_TYPE_NORM
+  NeoX,      // GPT-NeoX: rotate pairs (i, i + n_rot/2) — ggml LLAMA_ROPE_TYPE_NEOX
+};
+
+struct RopeParams {
+  RopeStyle style = RopeStyle::Adjacent;
+  int n_rot = 0;             // rotated dimensions per head (<= head_dim; the rest pass through)
+  float freq_base = 10000.0f;
+  float freq_scale = 1.0f;   // linear position scaling: angle = pos * freq_scale * base^(-2i/n_rot)
+};
+
+// Rotates every head of one token's q or k in place. x has n_heads * head_dim values.
+void rope(float* x, int n_heads, int head_dim, int64_t pos, const RopeParams& p);
+
+// x = softmax(x) over n values, numerically stable (max subtracted).
+void softmax(float* x, int64_t n);
+
+// out[i] = silu(gate[i]) * up[i]
+void swiglu(const float* gate, const float* up, int64_t n, float* out);
+
+// out[i] = a[i] + b[i]   (residual adds; out may alias a)
+void add(const float* a, const float* b, int64_t n, float* out);
+
+// Causal multi-head attention with grouped KV heads (GQA; MQA when n_kv_heads == 1).
+// q:   [n_q][n_heads][head_dim], the new tokens at positions pos0 .. pos0 + n_q - 1
+// k,v: [n_kv][n_kv_heads][head_dim] cache rows for positions 0 .. n_kv - 1 (n_kv >= pos0 + n_q)
+// out: [n_q][n_heads][head_dim]
+// Query i attends to cache positions 0 .. pos0 + i. Head h reads KV head h / (n_heads / n_kv_heads).
+struct AttentionShape {
+  int64_t n_q = 0;
+  int64_t pos0 = 0;
+  int64_t n_kv = 0;
+  int n_heads = 0;
+  int n_kv_heads = 0;
+  int head_dim = 0;
+  float scale = 0.0f;  // usually 1/sqrt(head_dim)
+};
+void attention(const float* q, const float* k, const float* v, float* out, const AttentionShape& s,
+               ThreadPool& pool);
+
+}  // namespace navee

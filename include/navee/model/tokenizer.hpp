@@ -1,0 +1,59 @@
+#pragma once
+// SentencePiece (llama) tokenizer built from GGUF metadata: tokenizer.ggml.tokens / scores / token_type,
+// bos/eos/unk/pad ids, add_bos/add_eos flags and add_space_prefix. Matches SentencePiece and llama.cpp:
+// whitespace becomes U+2581, the text gets a leading space piece, merges follow the piece scores,
+// unknown bytes fall back to <0xNN> byte tokens.
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace navee::gguf {
+class Reader;
+}
+
+namespace navee {
+
+enum class TokenType : int32_t { Normal = 1, Unknown = 2, Control = 3, UserDefined = 4, Unused = 5, Byte = 6 };
+
+class Tokenizer {
+ public:
+  // Throws navee::Error naming the GGUF file and key when the vocabulary is missing or inconsistent
+  // (for example a scores array whose length differs from the tokens array), or the model is not "llama".
+  static Tokenizer from_gguf(const gguf::Reader& file);
+
+  struct EncodeOptions {
+    bool add_bos = true;            // callers pass add_bos_default() for "as the model says"
+    bool add_space_prefix = true;   // SentencePiece's leading space; per chunk for multimodal prompts
+  };
+  std::vector<int32_t> encode(std::string_view text, const EncodeOptions& options) const;
+  std::vector<int32_t> encode(std::string_view text) const;  // model defaults
+
+  // Concatenated pieces with U+2581 turned into spaces, byte tokens turned into bytes, control tokens
+  // dropped; strip_leading_space removes the space that the first piece's prefix adds.
+  std::string decode(std::span<const int32_t> ids, bool strip_leading_space = true) const;
+  const std::string& piece(int32_t id) const;  // raw piece text; throws for an id out of range
+
+  int32_t n_vocab() const;
+  int32_t bos_id() const;
+  int32_t eos_id() const;
+  int32_t unk_id() const;
+  bool add_bos_default() const;
+  bool add_eos_default() const;
+  bool add_space_prefix_default() const;
+  TokenType token_type(int32_t id) const;
+
+  ~Tokenizer();
+  Tokenizer(Tokenizer&&) noexcept;
+  Tokenizer& operator=(Tokenizer&&) noexcept;
+
+ private:
+  struct Impl;
+  explicit Tokenizer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace navee

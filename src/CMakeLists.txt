@@ -1,0 +1,45 @@
+# One static library per concern; dependencies point downwards:
+# runtime/ee/nav -> model -> kernels/gguf -> core. Sources are globbed per folder so that a new file
+# lands in its module by being placed there (CONFIGURE_DEPENDS re-globs on every build).
+
+function(navee_module name dir)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  navee_isa_sources(srcs ${srcs})
+  if(NOT srcs)
+    # A module whose code has not landed yet still links (keeps the build usable while it grows).
+    set(empty ${CMAKE_CURRENT_BINARY_DIR}/${name}_empty.cpp)
+    file(WRITE ${empty} "// ${name}: no sources yet\n")
+    set(srcs ${empty})
+  endif()
+  add_library(${name} STATIC ${srcs})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  navee_warnings(${name})
+endfunction()
+
+navee_module(navee_core core)
+target_link_libraries(navee_core PUBLIC fmt::fmt Threads::Threads)
+
+navee_module(navee_kernels kernels)
+target_link_libraries(navee_kernels PUBLIC navee_core)
+
+if(NOT NAVEE_KERNELS_ONLY)
+  navee_module(navee_gguf gguf)
+  target_link_libraries(navee_gguf PUBLIC navee_core)
+
+  navee_module(navee_model model)
+  target_link_libraries(navee_model PUBLIC navee_gguf navee_kernels)
+
+  find_package(pugixml REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+  find_package(GeographicLib REQUIRED)
+  find_package(yaml-cpp REQUIRED)
+  find_package(nlohmann_json REQUIRED)
+  navee_module(navee_nav nav)
+  target_link_libraries(navee_nav PUBLIC navee_core PRIVATE pugixml::pugixml ${GeographicLib_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json)
+  target_include_directories(navee_nav PRIVATE ${GeographicLib_INCLUDE_DIRS})
+
+  # Umbrella target for applications.
+  add_library(navee INTERFACE)
+  target_link_libraries(navee INTERFACE navee_model navee_nav)
+endif()

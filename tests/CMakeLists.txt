@@ -1,0 +1,36 @@
+# One GoogleTest executable per area (tests/<area>/*.cpp), registered with CTest through
+# gtest_discover_tests. Labels let CI pick subsets: the sanitizer build runs "parser" and "kernels".
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(NAVEE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Fixtures and golden data (../shared)")
+
+function(navee_test_area area)
+  cmake_parse_arguments(ARG "" "" "LIBS;LABELS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  if(NOT srcs)
+    return()
+  endif()
+  navee_isa_sources(srcs ${srcs})
+  set(target navee_test_${area})
+  add_executable(${target} ${srcs})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(${target} PRIVATE NAVEE_SHARED_DIR_DEFAULT="${NAVEE_SHARED_DIR}"
+                                               NAVEE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  navee_warnings(${target})
+  gtest_discover_tests(${target} PROPERTIES LABELS "${area};${ARG_LABELS}" DISCOVERY_TIMEOUT 120)
+endfunction()
+
+navee_test_area(core LIBS navee_core LABELS "parser;kernels")
+navee_test_area(kernels LIBS navee_kernels LABELS kernels)
+if(NOT NAVEE_KERNELS_ONLY)
+  navee_test_area(gguf LIBS navee_gguf LABELS parser)
+  navee_test_area(model LIBS navee_model)
+  navee_test_area(nav LIBS navee_nav LABELS parser)
+  navee_test_area(cli LIBS navee)
+endif()
+
+if(NAVEE_FUZZ)
+  add_subdirectory(fuzz)
+endif()
