@@ -26,6 +26,8 @@ navee_test_area(core LIBS navee_core LABELS "parser;kernels")
 navee_test_area(kernels LIBS navee_kernels LABELS kernels)
 if(NOT NAVEE_KERNELS_ONLY)
   navee_test_area(gguf LIBS navee_gguf LABELS parser)
+  # Block formats against golden/dequant and the fixture files (needs the GGUF reader).
+  navee_test_area(quant LIBS navee_gguf LABELS "parser;kernels")
   navee_test_area(model LIBS navee_model)
   navee_test_area(nav LIBS navee_nav LABELS parser)
   navee_test_area(cli LIBS navee)

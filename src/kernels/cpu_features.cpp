@@ -1,0 +1,100 @@
+#include <navee/kernels/cpu_features.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <string>
+
+#if defined(__aarch64__)
+#include <sys/auxv.h>
+#ifndef HWCAP_ASIMDDP
+#define HWCAP_ASIMDDP (1 << 20)
+#endif
+#endif
+
+namespace navee {
+
+namespace {
+
+CpuFeatures detect() {
+  CpuFeatures f;
+#if defined(__x86_64__)
+  // __builtin_cpu_supports also checks that the OS saves the wider registers (XGETBV).
+  __builtin_cpu_init();
+  f.avx2 = __builtin_cpu_supports("avx2");
+  f.fma = __builtin_cpu_supports("fma");
+  f.f16c = __builtin_cpu_supports("f16c");
+  f.avx512f = __builtin_cpu_supports("avx512f");
+  f.avx512bw = __builtin_cpu_supports("avx512bw");
+  f.avx512vl = __builtin_cpu_supports("avx512vl");
+  f.avx512dq = __builtin_cpu_supports("avx512dq");
+  f.avx512vnni = __builtin_cpu_supports("avx512vnni");
+  f.avx512bf16 = __builtin_cpu_supports("avx512bf16");
+#elif defined(__aarch64__)
+  f.neon = true;  // mandatory on ARMv8-A
+  f.dotprod = (getauxval(AT_HWCAP) & HWCAP_ASIMDDP) != 0;
+#endif
+  return f;
+}
+
+Isa detect_best(const CpuFeatures& f) {
+#if defined(__x86_64__)
+  if (f.avx512f && f.avx512bw && f.avx512vl && f.avx512dq && f.avx512vnni && f.avx512bf16 && f.fma && f.f16c)
+    return Isa::Avx512;
+  if (f.avx2 && f.fma && f.f16c) return Isa::Avx2;
+#elif defined(__aarch64__)
+  // The NEON kernels use the dot-product instructions (ARMv8.2); older cores take the scalar path.
+  if (f.neon && f.dotprod) return Isa::Neon;
+#endif
+  (void)f;
+  return Isa::Scalar;
+}
+
+Isa parse_env_cap(Isa best) {
+  const char* env = std::getenv("NAVEE_ISA");
+  if (env == nullptr) return best;
+  const std::string s = env;
+  Isa want = best;
+  if (s == "scalar") want = Isa::Scalar;
+  else if (s == "avx2") want = Isa::Avx2;
+  else if (s == "avx512") want = Isa::Avx512;
+  else if (s == "neon") want = Isa::Neon;
+  return isa_supported(want) ? want : best;
+}
+
+// The CPU-feature table: the one global the style allows. Kernels read `g_active` on every call.
+const CpuFeatures g_features = detect();
+const Isa g_best = detect_best(g_features);
+std::atomic<Isa> g_active{parse_env_cap(g_best)};
+
+}  // namespace
+
+const CpuFeatures& cpu_features() { return g_features; }
+Isa best_isa() { return g_best; }
+Isa active_isa() { return g_active.load(std::memory_order_relaxed); }
+
+bool isa_supported(Isa isa) {
+  switch (isa) {
+    case Isa::Scalar: return true;
+    case Isa::Avx2:
+    case Isa::Avx512:
+      // AVX-512 machines run the AVX2 path too; an AVX2 machine cannot run AVX-512.
+      return g_best == Isa::Avx512 || (isa == Isa::Avx2 && g_best == Isa::Avx2);
+    case Isa::Neon: return g_best == Isa::Neon;
+  }
+  return false;
+}
+
+void force_isa(Isa isa) { g_active.store(isa_supported(isa) ? isa : g_best, std::memory_order_relaxed); }
+
+std::string_view isa_name(Isa isa) {
+  switch (isa) {
+    case Isa::Scalar: return "scalar";
+    case Isa::Avx2: return "avx2";
+    case Isa::Avx512: return "avx512";
+    case Isa::Neon: return "neon";
+  }
+  return "unknown";
+}
+
+}  // namespace navee
