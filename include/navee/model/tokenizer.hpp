@@ -28,6 +28,7 @@ class Tokenizer {
   struct EncodeOptions {
     bool add_bos = true;            // callers pass add_bos_default() for "as the model says"
     bool add_space_prefix = true;   // SentencePiece's leading space; per chunk for multimodal prompts
+    bool add_eos = false;           // callers pass add_eos_default() for "as the model says"
   };
   std::vector<int32_t> encode(std::string_view text, const EncodeOptions& options) const;
   std::vector<int32_t> encode(std::string_view text) const;  // model defaults
@@ -41,6 +42,7 @@ class Tokenizer {
   int32_t bos_id() const;
   int32_t eos_id() const;
   int32_t unk_id() const;
+  int32_t pad_id() const;  // -1 when the model names no padding token
   bool add_bos_default() const;
   bool add_eos_default() const;
   bool add_space_prefix_default() const;

@@ -1,0 +1,92 @@
+#pragma once
+// One sequence through a llama-family decoder, with native early exit.
+//
+// Exit at K (ARCHITECTURE.md): blocks 0..K-1 run, then the shared head (output_norm + output). Every
+// position evaluated at exit K writes KV cache rows for blocks 0..K-1 only, so a later position can run
+// at most as deep as every earlier position was cached: exactly the model truncated to K blocks.
+// K is chosen per call; a call asking for more depth than the cache holds is refused with both numbers.
+// truncate() rolls the sequence back (e.g. to a shared image prefix) so that several questions can each
+// run at their own exit layer over one prefix.
+
+#include <navee/core/thread_pool.hpp>
+#include <navee/model/llama_model.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <vector>
+
+namespace navee {
+
+struct SessionOptions {
+  int64_t n_ctx = 0;    // KV positions to hold; 0: min(context_length, 4096)
+  int max_depth = 0;    // blocks to allocate cache for: the deepest exit in use; 0: all blocks
+  int n_threads = 0;    // 0: hardware concurrency
+};
+
+enum class LogitsFor { None, Last, All };
+
+// Called after each block with that block's output residual rows [n_rows][n_embd] (before the final
+// norm): golden `l_out_I` dumps and the profiling lens read it here.
+using LayerObserver = std::function<void(int layer, std::span<const float> residual, int64_t n_rows)>;
+
+struct EvalRequest {
+  int exit_layer = 0;                   // blocks to run; 0: the session's max_depth
+  LogitsFor logits = LogitsFor::Last;
+  const LayerObserver* observer = nullptr;
+};
+
+class DecoderSession {
+ public:
+  DecoderSession(std::shared_ptr<const LlamaModel> model, const SessionOptions& options = {});
+
+  const LlamaModel& model() const { return *model_; }
+  int max_depth() const { return max_depth_; }
+  int64_t n_ctx() const { return n_ctx_; }
+  int64_t n_past() const { return n_past_; }
+  ThreadPool& pool() { return pool_; }
+  // Deepest exit the next call may use: every cached position must have been run at least that deep.
+  int cached_depth() const;
+
+  // Appends tokens at positions n_past .. n_past+n-1 and returns logits:
+  // LogitsFor::Last -> [n_vocab]; All -> [n][n_vocab]; None -> empty.
+  std::vector<float> eval_tokens(std::span<const int32_t> tokens, const EvalRequest& request = {});
+  // The same with input rows given as embeddings ([n_rows][n_embd]; image tokens arrive this way).
+  std::vector<float> eval_embeddings(std::span<const float> rows, int64_t n_rows, const EvalRequest& request = {});
+
+  // Drops positions >= n (n <= n_past).
+  void truncate(int64_t n);
+
+  // The shared head on residual rows [n_rows][n_embd] (the lens): full vocabulary when token_ids is
+  // empty ([n_rows][n_vocab]), else only those rows of the output matrix ([n_rows][token_ids.size()]).
+  std::vector<float> head(std::span<const float> residual, int64_t n_rows, std::span<const int32_t> token_ids = {});
+
+  // The profiling pass: one forward over `tokens` (or embeddings) at full max_depth that returns the head
+  // at the LAST position after every block: [max_depth][n_cols] with n_cols = n_vocab or token_ids.size().
+  std::vector<float> eval_tokens_all_layers(std::span<const int32_t> tokens, std::span<const int32_t> token_ids = {});
+  std::vector<float> eval_embeddings_all_layers(std::span<const float> rows, int64_t n_rows,
+                                                std::span<const int32_t> token_ids = {});
+
+ private:
+  std::vector<float> embed(std::span<const int32_t> tokens) const;
+  std::vector<float> input_rows(std::span<const float> rows, int64_t n_rows) const;
+  std::vector<float> forward(std::vector<float> x, int64_t n, const EvalRequest& request);
+  void run_block(int layer, std::vector<float>& x, int64_t n, int64_t pos0);
+  void check_room(int64_t n, int exit_layer) const;
+  std::vector<float> all_layers(std::vector<float> x, int64_t n, std::span<const int32_t> token_ids);
+
+  std::shared_ptr<const LlamaModel> model_;
+  ThreadPool pool_;
+  int max_depth_ = 0;
+  int64_t n_ctx_ = 0;
+  int64_t n_past_ = 0;
+  // Per block: K and V rows [n_ctx][n_head_kv * head_dim], and how many positions are valid.
+  // Allocated uninitialised so that untouched cache pages cost no memory.
+  std::vector<std::unique_ptr<float[]>> k_cache_, v_cache_;
+  std::vector<int64_t> kv_len_;
+  // Scratch reused across calls (grown on demand).
+  std::vector<float> xn_, q_, attn_, gate_, up_;
+};
+
+}  // namespace navee

@@ -1,0 +1,129 @@
+#include <navee/core/error.hpp>
+#include <navee/core/quant.hpp>
+#include <navee/gguf/reader.hpp>
+#include <navee/model/llama_model.hpp>
+
+#include <fmt/format.h>
+
+namespace navee {
+
+namespace {
+
+// Expected shape in ggml order (ne[0] = row length).
+std::string shape_str(std::initializer_list<int64_t> ne) {
+  std::string s = "[";
+  bool first = true;
+  for (int64_t v : ne) {
+    s += fmt::format("{}{}", first ? "" : ", ", v);
+    first = false;
+  }
+  return s + "]";
+}
+
+const gguf::TensorInfo& find_checked(const gguf::Reader& f, const std::string& name,
+                                     std::initializer_list<int64_t> ne) {
+  const gguf::TensorInfo* t = f.find_tensor(name);
+  if (t == nullptr) fail("{}: tensor '{}' is missing (expected shape {})", f.display_name(), name, shape_str(ne));
+  bool same = t->ne.size() == ne.size();
+  if (same) {
+    size_t i = 0;
+    for (int64_t v : ne) same = same && t->ne[i++] == v;
+  }
+  if (!same)
+    fail("{}: tensor '{}' has shape {}, expected {}", f.display_name(), name, t->shape_string(), shape_str(ne));
+  return *t;
+}
+
+WeightMatrix matrix(const gguf::Reader& f, const std::string& name, int64_t cols, int64_t rows) {
+  const auto& t = find_checked(f, name, {cols, rows});
+  if (!dtype_info(t.type).weight_supported)
+    fail("{}: tensor '{}' has weight type {}, which navee cannot multiply (supported: F32 F16 BF16 Q8_0 Q4_0 "
+         "Q4_1 Q5_0 Q5_1 Q2_K Q3_K Q4_K Q5_K Q6_K)",
+         f.display_name(), name, dtype_name(t.type));
+  WeightMatrix w;
+  w.type = t.type;
+  w.data = f.tensor_data(t).data();
+  w.rows = rows;
+  w.cols = cols;
+  return w;
+}
+
+NormWeight norm(const gguf::Reader& f, const std::string& name, int64_t n) {
+  const auto& t = find_checked(f, name, {n});
+  NormWeight w;
+  w.n = n;
+  const auto bytes = f.tensor_data(t);
+  if (t.type == DType::F32) {
+    // Views need 4-byte alignment; GGUF data offsets are aligned to general.alignment (>= 1), so check.
+    if (reinterpret_cast<uintptr_t>(bytes.data()) % alignof(float) == 0) {
+      w.data = reinterpret_cast<const float*>(bytes.data());
+      return w;
+    }
+  } else if (t.type != DType::F16 && t.type != DType::BF16) {
+    fail("{}: tensor '{}' has type {}, expected f32 (or f16/bf16) for a norm weight", f.display_name(), name,
+         dtype_name(t.type));
+  }
+  w.converted.resize(static_cast<size_t>(n));
+  dequantize_row(t.type, bytes.data(), w.converted.data(), n);
+  w.data = w.converted.data();
+  return w;
+}
+
+}  // namespace
+
+std::shared_ptr<const LlamaModel> LlamaModel::load(const std::filesystem::path& path) {
+  return from_reader(gguf::Reader::open(path));
+}
+
+std::shared_ptr<const LlamaModel> LlamaModel::from_reader(std::shared_ptr<const gguf::Reader> file) {
+  const gguf::Reader& f = *file;
+  std::shared_ptr<LlamaModel> m(new LlamaModel());
+  m->file_ = file;
+  m->hp_ = LlamaHparams::from_gguf(f);
+  auto& hp = m->hp_;
+
+  const gguf::TensorInfo* embd = f.find_tensor("token_embd.weight");
+  if (embd == nullptr) fail("{}: tensor 'token_embd.weight' is missing", f.display_name());
+  if (embd->ne.size() != 2 || embd->ne[0] != hp.n_embd)
+    fail("{}: tensor 'token_embd.weight' has shape {}, expected [{}, n_vocab]", f.display_name(),
+         embd->shape_string(), hp.n_embd);
+  hp.n_vocab = embd->ne[1];
+  if (const auto* toks = f.get_array("tokenizer.ggml.tokens");
+      toks != nullptr && static_cast<int64_t>(toks->items.size()) != hp.n_vocab)
+    fail("{}: tokenizer.ggml.tokens has {} entries but token_embd.weight has {} rows", f.display_name(),
+         toks->items.size(), hp.n_vocab);
+  if (f.find_tensor("rope_freqs.weight") != nullptr)
+    fail("{}: tensor 'rope_freqs.weight' (Llama-3.1-style rope frequency factors) is not supported",
+         f.display_name());
+
+  m->token_embd_ = matrix(f, "token_embd.weight", hp.n_embd, hp.n_vocab);
+  m->output_norm_ = norm(f, "output_norm.weight", hp.n_embd);
+  if (f.find_tensor("output.weight") != nullptr) {
+    m->output_ = matrix(f, "output.weight", hp.n_embd, hp.n_vocab);
+  } else {
+    m->output_ = m->token_embd_;
+    m->tied_output_ = true;
+  }
+
+  const int64_t q_dim = int64_t{hp.n_head} * hp.head_dim;
+  const int64_t kv_dim = int64_t{hp.n_head_kv} * hp.head_dim;
+  m->blocks_.resize(static_cast<size_t>(hp.n_layer));
+  for (int i = 0; i < hp.n_layer; ++i) {
+    const std::string p = fmt::format("blk.{}.", i);
+    LlamaBlock& b = m->blocks_[static_cast<size_t>(i)];
+    b.attn_norm = norm(f, p + "attn_norm.weight", hp.n_embd);
+    b.wq = matrix(f, p + "attn_q.weight", hp.n_embd, q_dim);
+    b.wk = matrix(f, p + "attn_k.weight", hp.n_embd, kv_dim);
+    b.wv = matrix(f, p + "attn_v.weight", hp.n_embd, kv_dim);
+    b.wo = matrix(f, p + "attn_output.weight", q_dim, hp.n_embd);
+    b.ffn_norm = norm(f, p + "ffn_norm.weight", hp.n_embd);
+    if (f.find_tensor(p + "ffn_gate_exps.weight") != nullptr)
+      fail("{}: tensor '{}ffn_gate_exps.weight': mixture-of-experts blocks are not supported", f.display_name(), p);
+    b.w_gate = matrix(f, p + "ffn_gate.weight", hp.n_embd, hp.n_ff);
+    b.w_up = matrix(f, p + "ffn_up.weight", hp.n_embd, hp.n_ff);
+    b.w_down = matrix(f, p + "ffn_down.weight", hp.n_ff, hp.n_embd);
+  }
+  return m;
+}
+
+}  // namespace navee

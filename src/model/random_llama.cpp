@@ -1,0 +1,122 @@
+#include <navee/core/error.hpp>
+#include <navee/core/quant.hpp>
+#include <navee/gguf/writer.hpp>
+#include <navee/model/random_llama.hpp>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <vector>
+
+namespace navee {
+
+namespace {
+
+// splitmix64: tiny, seedable, and the same on every platform (std:: distributions are not).
+struct Rng {
+  uint64_t state;
+  uint64_t next() {
+    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  // Uniform in [-1, 1): a cheap symmetric distribution; the scale sets the variance.
+  float symmetric() { return static_cast<float>(static_cast<double>(next() >> 11) * 0x1.0p-52 - 1.0); }
+};
+
+uint64_t tensor_seed(uint64_t seed, const std::string& name) {
+  uint64_t h = seed ^ 0xcbf29ce484222325ull;
+  for (char c : name) h = (h ^ static_cast<uint8_t>(c)) * 0x100000001b3ull;
+  return h;
+}
+
+class ModelBuilder {
+ public:
+  explicit ModelBuilder(const RandomLlamaSpec& spec) : spec_(spec) {}
+
+  // A [rows x cols] weight with entries uniform in [-a, a], a = sqrt(3 / cols): unit-variance outputs
+  // for unit-variance inputs, so activations stay in range through many blocks.
+  void matrix(const std::string& name, int64_t cols, int64_t rows, DType type) {
+    const auto& info = dtype_info(type);
+    if (cols % info.block_elems != 0)
+      fail("random model '{}': tensor '{}' has {} columns, not a multiple of {}'s block of {}", spec_.name, name, cols,
+           info.name, info.block_elems);
+    if (!has_quantizer(type)) fail("random model '{}': no quantizer for type {}", spec_.name, info.name);
+    Rng rng{tensor_seed(spec_.seed, name)};
+    const float a = std::sqrt(3.0f / static_cast<float>(cols));
+    const size_t row_bytes = dtype_row_bytes(type, cols);
+    std::vector<std::byte> data(row_bytes * static_cast<size_t>(rows));
+    std::vector<float> row(static_cast<size_t>(cols));
+    for (int64_t r = 0; r < rows; ++r) {
+      for (auto& v : row) v = a * rng.symmetric();
+      quantize_row(type, row.data(), data.data() + static_cast<size_t>(r) * row_bytes, cols);
+    }
+    writer_.add_tensor(name, {cols, rows}, type, data);
+  }
+
+  // Norm scales near 1 (as trained models have), f32.
+  void norm(const std::string& name, int64_t n) {
+    Rng rng{tensor_seed(spec_.seed, name)};
+    std::vector<float> v(static_cast<size_t>(n));
+    for (auto& x : v) x = 1.0f + 0.1f * rng.symmetric();
+    writer_.add_tensor(name, {n}, DType::F32, std::as_bytes(std::span<const float>(v)));
+  }
+
+  gguf::Writer& writer() { return writer_; }
+
+ private:
+  const RandomLlamaSpec& spec_;
+  gguf::Writer writer_;
+};
+
+}  // namespace
+
+std::string describe(const RandomLlamaSpec& s) {
+  return fmt::format("{} {}{} ({} x {} blocks, {} heads / {} kv, n_ff {}, vocab {})", s.name, dtype_name(s.type),
+                     s.mix_q6k ? "+q6_K mix" : "", s.n_embd, s.n_layer, s.n_head, s.n_head_kv, s.n_ff, s.n_vocab);
+}
+
+uint64_t write_random_llama(const std::filesystem::path& path, const RandomLlamaSpec& s) {
+  if (s.n_head <= 0 || s.n_head_kv <= 0 || s.n_head % s.n_head_kv != 0 || s.n_embd % s.n_head != 0)
+    fail("random model '{}': heads {} / kv heads {} do not divide n_embd {}", s.name, s.n_head, s.n_head_kv, s.n_embd);
+  ModelBuilder b(s);
+  auto& w = b.writer();
+  w.set_string("general.architecture", "llama");
+  w.set_string("general.name", s.name);
+  w.set_u32("llama.context_length", static_cast<uint32_t>(s.n_ctx));
+  w.set_u32("llama.embedding_length", static_cast<uint32_t>(s.n_embd));
+  w.set_u32("llama.block_count", static_cast<uint32_t>(s.n_layer));
+  w.set_u32("llama.feed_forward_length", static_cast<uint32_t>(s.n_ff));
+  w.set_u32("llama.attention.head_count", static_cast<uint32_t>(s.n_head));
+  w.set_u32("llama.attention.head_count_kv", static_cast<uint32_t>(s.n_head_kv));
+  w.set_u32("llama.rope.dimension_count", static_cast<uint32_t>(s.n_embd / s.n_head));
+  w.set_f32("llama.rope.freq_base", s.rope_freq_base);
+  w.set_f32("llama.attention.layer_norm_rms_epsilon", s.rms_eps);
+  w.set_u32("general.quantization_version", 2);
+
+  const DType q6 = s.mix_q6k ? DType::Q6_K : s.type;
+  const int64_t head_dim = s.n_embd / s.n_head;
+  const int64_t kv_dim = head_dim * s.n_head_kv;
+  b.matrix("token_embd.weight", s.n_embd, s.n_vocab, s.type);
+  b.norm("output_norm.weight", s.n_embd);
+  if (!s.tied_output) b.matrix("output.weight", s.n_embd, s.n_vocab, q6);
+  for (int i = 0; i < s.n_layer; ++i) {
+    const std::string p = fmt::format("blk.{}.", i);
+    // llama.cpp's Q4_K_M keeps attn_v and ffn_down in Q6_K for part of the blocks; every other one here.
+    const DType sensitive = (i % 2 == 0) ? q6 : s.type;
+    b.norm(p + "attn_norm.weight", s.n_embd);
+    b.matrix(p + "attn_q.weight", s.n_embd, s.n_embd, s.type);
+    b.matrix(p + "attn_k.weight", s.n_embd, kv_dim, s.type);
+    b.matrix(p + "attn_v.weight", s.n_embd, kv_dim, sensitive);
+    b.matrix(p + "attn_output.weight", s.n_embd, s.n_embd, s.type);
+    b.norm(p + "ffn_norm.weight", s.n_embd);
+    b.matrix(p + "ffn_gate.weight", s.n_embd, s.n_ff, s.type);
+    b.matrix(p + "ffn_up.weight", s.n_embd, s.n_ff, s.type);
+    b.matrix(p + "ffn_down.weight", s.n_ff, s.n_embd, sensitive);
+  }
+  w.write(path);
+  return std::filesystem::file_size(path);
+}
+
+}  // namespace navee
