@@ -30,7 +30,19 @@ if(NAVEE_SANITIZE)
 endif()
 
 find_package(Threads REQUIRED)
-find_package(fmt REQUIRED)
+if(CMAKE_CROSSCOMPILING)
+  # The cross sysroot has no fmt library: use the host's fmt headers header-only, through a directory that
+  # holds just an `fmt` link so that the rest of /usr/include cannot shadow the target's own headers.
+  set(NAVEE_CROSS_FMT_DIR ${PROJECT_BINARY_DIR}/cross-include)
+  file(MAKE_DIRECTORY ${NAVEE_CROSS_FMT_DIR})
+  file(CREATE_LINK /usr/include/fmt ${NAVEE_CROSS_FMT_DIR}/fmt SYMBOLIC)
+  add_library(navee_fmt_header_only INTERFACE)
+  target_include_directories(navee_fmt_header_only SYSTEM INTERFACE ${NAVEE_CROSS_FMT_DIR})
+  target_compile_definitions(navee_fmt_header_only INTERFACE FMT_HEADER_ONLY)
+  add_library(fmt::fmt ALIAS navee_fmt_header_only)
+else()
+  find_package(fmt REQUIRED)
+endif()
 
 enable_testing()
 add_subdirectory(src)

@@ -1,6 +1,14 @@
 # One GoogleTest executable per area (tests/<area>/*.cpp), registered with CTest through
 # gtest_discover_tests. Labels let CI pick subsets: the sanitizer build runs "parser" and "kernels".
-find_package(GTest REQUIRED)
+if(CMAKE_CROSSCOMPILING)
+  # No GoogleTest for the target architecture is installed: build it from Debian's sources (they define
+  # the GTest::gtest and GTest::gtest_main aliases).
+  set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+  add_subdirectory(/usr/src/googletest ${PROJECT_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+else()
+  find_package(GTest REQUIRED)
+endif()
 include(GoogleTest)
 
 set(NAVEE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Fixtures and golden data (../shared)")

@@ -4,11 +4,5 @@
 #include "commands.hpp"
 
 namespace navee::cli {
-void register_info(CLI::App&) {}
-void register_tokenize(CLI::App&) {}
-void register_logits(CLI::App&) {}
-void register_generate(CLI::App&) {}
-void register_quantize(CLI::App&) {}
 void register_bench_exits(CLI::App&) {}
-void register_nav(CLI::App&) {}
 }  // namespace navee::cli

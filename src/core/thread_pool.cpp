@@ -6,7 +6,15 @@
 namespace navee {
 
 namespace {
-constexpr int kSpinIterations = 20000;
+
+// Waiting has three stages. Pure spinning catches the next loop of a decode step within nanoseconds;
+// after kSpinOnly the waiter also yields its core each round, so that on an oversubscribed machine (CI, a
+// shared box, more pool threads than free cores) the thread it waits for can run instead of being starved
+// by the spinner; after kSpinBudget an idle worker sleeps on the condition variable. The limits are
+// times, not iteration counts, because a pause instruction costs 10 to 140 cycles depending on the CPU.
+constexpr auto kSpinOnly = std::chrono::microseconds(50);
+constexpr auto kSpinBudget = std::chrono::microseconds(2000);
+constexpr int kPollsPerClockRead = 64;
 
 inline void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -15,13 +23,53 @@ inline void cpu_relax() {
   asm volatile("yield");
 #endif
 }
+
+// Spins (then spins and yields) until done() or until `budget` has passed; returns done().
+template <typename Done>
+bool spin_until(Done done, std::chrono::steady_clock::duration budget) {
+  const auto start = std::chrono::steady_clock::now();
+  bool yielding = false;
+  for (;;) {
+    for (int i = 0; i < kPollsPerClockRead; ++i) {
+      if (done()) return true;
+      if (yielding) std::this_thread::yield();
+      else cpu_relax();
+    }
+    const auto waited = std::chrono::steady_clock::now() - start;
+    if (waited >= budget) return done();
+    yielding = waited >= kSpinOnly;
+  }
+}
+
+// pending_ packs two counts of the current job into one atomic, so that claiming and finishing need
+// no further state: bits 0..15 = indices not yet claimed (index u is claimed by lowering the count from
+// u to u-1; index 0 belongs to the caller), bits 16.. = indices not yet finished. Any thread may run any
+// index: a caller whose workers are descheduled (an oversubscribed machine) runs their indices itself
+// instead of waiting for the scheduler, and a worker that wakes late finds nothing left to claim.
+constexpr int kUnclaimedBits = 16;
+constexpr int kUnclaimedMask = (1 << kUnclaimedBits) - 1;
+constexpr int kMaxThreads = 4096;  // far below the packing limit of 32767
+
+bool claim(std::atomic<int>& pending, int& index) {
+  int v = pending.load(std::memory_order_acquire);
+  while ((v & kUnclaimedMask) != 0) {
+    if (pending.compare_exchange_weak(v, v - 1, std::memory_order_acq_rel, std::memory_order_acquire)) {
+      index = v & kUnclaimedMask;
+      return true;
+    }
+  }
+  return false;
+}
+
+void finish(std::atomic<int>& pending) { pending.fetch_sub(1 << kUnclaimedBits, std::memory_order_acq_rel); }
+
 }  // namespace
 
 ThreadPool::ThreadPool(int n_threads) {
   if (n_threads <= 0) n_threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  n_threads_ = n_threads;
+  n_threads_ = std::min(n_threads, kMaxThreads);
   workers_.reserve(static_cast<size_t>(n_threads_ - 1));
-  for (int i = 1; i < n_threads_; ++i) workers_.emplace_back([this, i] { worker_loop(i); });
+  for (int i = 1; i < n_threads_; ++i) workers_.emplace_back([this] { worker_loop(0); });
 }
 
 ThreadPool::~ThreadPool() {
@@ -34,28 +82,29 @@ ThreadPool::~ThreadPool() {
   for (auto& t : workers_) t.join();
 }
 
-void ThreadPool::worker_loop(int index) {
+// Indices are claimed, not assigned, so the worker's own number is unused (see `claim`).
+void ThreadPool::worker_loop(int /*unused*/) {
   uint64_t seen = 0;
   for (;;) {
     // Spin first: the next job usually arrives within microseconds during decode.
-    int spins = 0;
-    while (generation_.load(std::memory_order_acquire) == seen && spins < kSpinIterations) {
-      cpu_relax();
-      ++spins;
-    }
-    if (generation_.load(std::memory_order_acquire) == seen) {
+    const bool woke = spin_until([&] { return generation_.load(std::memory_order_acquire) != seen; }, kSpinBudget);
+    if (!woke) {
       std::unique_lock lock(mutex_);
       wake_.wait(lock, [&] { return generation_.load() != seen; });
     }
     seen = generation_.load(std::memory_order_acquire);
     if (stop_.load()) return;
-    try {
-      (*job_)(index);
-    } catch (...) {
-      std::lock_guard lock(error_mutex_);
-      if (!error_) error_ = std::current_exception();
+    int index = 0;
+    while (claim(pending_, index)) {
+      // job_ is read only after a successful claim: the claim's acquire orders it after run() set it.
+      try {
+        (*job_)(index);
+      } catch (...) {
+        std::lock_guard lock(error_mutex_);
+        if (!error_) error_ = std::current_exception();
+      }
+      finish(pending_);
     }
-    pending_.fetch_sub(1, std::memory_order_acq_rel);
   }
 }
 
@@ -66,7 +115,8 @@ void ThreadPool::run(const std::function<void(int)>& fn) {
   }
   error_ = nullptr;
   job_ = &fn;
-  pending_.store(n_threads_ - 1, std::memory_order_release);
+  const int others = n_threads_ - 1;
+  pending_.store((others << kUnclaimedBits) | others, std::memory_order_release);
   {
     std::lock_guard lock(mutex_);
     generation_.fetch_add(1, std::memory_order_acq_rel);
@@ -78,7 +128,19 @@ void ThreadPool::run(const std::function<void(int)>& fn) {
   } catch (...) {
     own = std::current_exception();
   }
-  while (pending_.load(std::memory_order_acquire) != 0) cpu_relax();
+  // Run whatever the workers have not picked up yet, then wait for the ones they are running.
+  int index = 0;
+  while (claim(pending_, index)) {
+    try {
+      fn(index);
+    } catch (...) {
+      std::lock_guard lock(error_mutex_);
+      if (!error_) error_ = std::current_exception();
+    }
+    finish(pending_);
+  }
+  while (!spin_until([&] { return pending_.load(std::memory_order_acquire) == 0; }, kSpinBudget)) {
+  }
   job_ = nullptr;
   if (own) std::rethrow_exception(own);
   if (error_) std::rethrow_exception(error_);
@@ -87,17 +149,24 @@ void ThreadPool::run(const std::function<void(int)>& fn) {
 void ThreadPool::parallel_for(int64_t n, int64_t grain, const std::function<void(int64_t, int64_t)>& fn) {
   if (n <= 0) return;
   grain = std::max<int64_t>(1, grain);
-  const int64_t max_chunks = (n + grain - 1) / grain;
-  const int64_t chunks = std::min<int64_t>(n_threads_, max_chunks);
+  // Every chunk gets at least `grain` items (so fewer chunks than threads for small n).
+  const int64_t chunks = std::min<int64_t>(n_threads_, std::max<int64_t>(1, n / grain));
   if (chunks <= 1) {
     fn(0, n);
     return;
   }
-  run([&](int t) {
-    if (t >= chunks) return;
-    const int64_t begin = n * t / chunks;
-    const int64_t end = n * (t + 1) / chunks;
-    if (begin < end) fn(begin, end);
+  // One pointer captured, so the std::function built for run() fits its small-object buffer and this
+  // call does not allocate (it runs ~200 times per decoded token).
+  struct Split {
+    int64_t n, chunks;
+    const std::function<void(int64_t, int64_t)>* fn;
+  } split{n, chunks, &fn};
+  const Split* sp = &split;
+  run([sp](int t) {
+    if (t >= sp->chunks) return;
+    const int64_t begin = sp->n * t / sp->chunks;
+    const int64_t end = sp->n * (t + 1) / sp->chunks;
+    if (begin < end) (*sp->fn)(begin, end);
   });
 }
 

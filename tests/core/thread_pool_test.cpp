@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <mutex>
 #include <numeric>
 #include <stdexcept>
 #include <vector>
@@ -42,6 +44,54 @@ TEST(ThreadPool, RethrowsWorkerException) {
   std::atomic<int> n{0};
   pool.run([&](int) { n++; });
   EXPECT_EQ(n.load(), 2);
+}
+
+TEST(ThreadPool, ParallelForChunksRespectTheGrain) {
+  ThreadPool pool(4);
+  for (int64_t n : {3, 10, 17, 1000}) {
+    std::mutex m;
+    std::vector<std::pair<int64_t, int64_t>> chunks;
+    pool.parallel_for(n, 5, [&](int64_t b, int64_t e) {
+      std::lock_guard lock(m);
+      chunks.emplace_back(b, e);
+    });
+    int64_t covered = 0;
+    for (auto [b, e] : chunks) {
+      covered += e - b;
+      if (n >= 5) {
+        EXPECT_GE(e - b, 5) << "n=" << n;
+      }
+    }
+    EXPECT_EQ(covered, n);
+    EXPECT_LE(static_cast<int64_t>(chunks.size()), std::max<int64_t>(1, n / 5)) << "n=" << n;
+  }
+}
+
+// Decode issues hundreds of tiny loops per token; with more threads than cores (as on CI) every one must
+// still complete, and wake-ups after the workers have gone to sleep must not be lost.
+TEST(ThreadPool, ManyTinyLoopsAndWakeAfterSleep) {
+  ThreadPool pool(static_cast<int>(std::thread::hardware_concurrency()) + 2);
+  std::atomic<int64_t> total{0};
+  for (int rep = 0; rep < 2000; ++rep) pool.parallel_for(pool.size(), 1, [&](int64_t b, int64_t e) { total += e - b; });
+  EXPECT_EQ(total.load(), 2000 * static_cast<int64_t>(pool.size()));
+  for (int rep = 0; rep < 3; ++rep) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // longer than the spin budget: workers sleep
+    std::atomic<int> mask{0};
+    pool.run([&](int t) { mask.fetch_or(1 << t); });
+    EXPECT_EQ(mask.load(), (1 << pool.size()) - 1);
+  }
+}
+
+TEST(ThreadPool, RethrowsCallerThreadExceptionAfterWorkersFinish) {
+  ThreadPool pool(3);
+  std::atomic<int> finished{0};
+  EXPECT_THROW(pool.run([&](int t) {
+    if (t == 0) throw std::runtime_error("caller");
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    finished++;
+  }),
+               std::runtime_error);
+  EXPECT_EQ(finished.load(), 2);  // run() waited for the workers before rethrowing
 }
 
 }  // namespace

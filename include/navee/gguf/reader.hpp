@@ -45,6 +45,10 @@ struct ReadLimits {
   // Refuse files that declare more than this, before allocating anything for them.
   uint64_t max_string_bytes = uint64_t{1} << 30;
   uint64_t max_array_items = uint64_t{1} << 28;
+  // All array items of all keys together. Each item costs sizeof(Value) (~40 bytes) in memory however small
+  // its encoding, so this bounds what a hostile file can make the reader allocate. Real vocabularies need
+  // a few million.
+  uint64_t max_total_array_items = uint64_t{1} << 24;
   uint64_t max_tensors = uint64_t{1} << 20;
   uint64_t max_metadata = uint64_t{1} << 20;
   int max_array_depth = 8;

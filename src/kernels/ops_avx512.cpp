@@ -1,0 +1,211 @@
+// AVX-512 versions of the element-wise ops and attention building blocks: the AVX2 algorithms at 16
+// lanes, with mask registers for the row tails. Same ggml-matching arithmetic as ops_scalar.cpp.
+
+#include "kernels/ops_isa.hpp"
+
+// GCC 12's AVX-512 headers initialise their "undefined" vectors from themselves (`__m512 __Y = __Y;`),
+// which -W(maybe-)uninitialized reports at every inlined use (GCC PR 105593); the values are never read.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#include <immintrin.h>
+
+#include <cmath>
+#include <limits>
+
+namespace navee::ops_detail {
+
+namespace {
+
+// exp(x): x = n*ln2 + r and the Cephes degree-6 polynomial in r, as in ops_avx2.cpp; below ln(FLT_MIN) -> 0.
+inline __m512 exp512(__m512 x) {
+  const __mmask16 keep = _mm512_cmp_ps_mask(x, _mm512_set1_ps(-87.33654f), _CMP_GE_OQ);
+  x = _mm512_min_ps(x, _mm512_set1_ps(88.0f));
+  x = _mm512_max_ps(x, _mm512_set1_ps(-87.33654f));
+  const __m512 n = _mm512_roundscale_ps(_mm512_mul_ps(x, _mm512_set1_ps(1.44269504088896341f)),
+                                        _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  __m512 r = _mm512_fnmadd_ps(n, _mm512_set1_ps(0.693359375f), x);
+  r = _mm512_fnmadd_ps(n, _mm512_set1_ps(-2.12194440e-4f), r);
+  __m512 y = _mm512_set1_ps(1.9875691500e-4f);
+  y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(1.3981999507e-3f));
+  y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(8.3334519073e-3f));
+  y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(4.1665795894e-2f));
+  y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(1.6666665459e-1f));
+  y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(5.0000001201e-1f));
+  y = _mm512_fmadd_ps(y, _mm512_mul_ps(r, r), _mm512_add_ps(r, _mm512_set1_ps(1.0f)));
+  const __m512i bits = _mm512_slli_epi32(_mm512_add_epi32(_mm512_cvtps_epi32(n), _mm512_set1_epi32(127)), 23);
+  return _mm512_maskz_mul_ps(keep, y, _mm512_castsi512_ps(bits));
+}
+
+inline __mmask16 tail_mask(int64_t count) { return static_cast<__mmask16>((1u << count) - 1u); }
+
+// The 16 floats widened to two vectors of 8 doubles and added to the accumulators.
+inline void add_widened(__m512 v, __m512d& acc0, __m512d& acc1) {
+  acc0 = _mm512_add_pd(acc0, _mm512_cvtps_pd(_mm512_castps512_ps256(v)));
+  acc1 = _mm512_add_pd(acc1, _mm512_cvtps_pd(_mm512_extractf32x8_ps(v, 1)));
+}
+
+void rms_norm_avx512(const float* x, const float* weight, int64_t n, float eps, float* out) {
+  __m512d acc0 = _mm512_setzero_pd();
+  __m512d acc1 = _mm512_setzero_pd();
+  int64_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const __m512 v = _mm512_loadu_ps(x + i);
+    add_widened(_mm512_mul_ps(v, v), acc0, acc1);
+  }
+  if (i < n) {
+    const __m512 v = _mm512_maskz_loadu_ps(tail_mask(n - i), x + i);
+    add_widened(_mm512_mul_ps(v, v), acc0, acc1);
+  }
+  const double sum = _mm512_reduce_add_pd(_mm512_add_pd(acc0, acc1));
+  const float mean = static_cast<float>(sum / static_cast<double>(n));
+  const __m512 vs = _mm512_set1_ps(1.0f / std::sqrt(mean + eps));
+  i = 0;
+  for (; i + 16 <= n; i += 16)
+    _mm512_storeu_ps(out + i, _mm512_mul_ps(_mm512_mul_ps(_mm512_loadu_ps(x + i), vs), _mm512_loadu_ps(weight + i)));
+  if (i < n) {
+    const __mmask16 m = tail_mask(n - i);
+    const __m512 y = _mm512_mul_ps(_mm512_maskz_loadu_ps(m, x + i), vs);
+    _mm512_mask_storeu_ps(out + i, m, _mm512_mul_ps(y, _mm512_maskz_loadu_ps(m, weight + i)));
+  }
+}
+
+void softmax_avx512(float* x, int64_t n) {
+  constexpr float kNegInf = -std::numeric_limits<float>::infinity();
+  __m512 vmax = _mm512_set1_ps(kNegInf);
+  int64_t i = 0;
+  for (; i + 16 <= n; i += 16) vmax = _mm512_max_ps(vmax, _mm512_loadu_ps(x + i));
+  if (i < n) vmax = _mm512_mask_max_ps(vmax, tail_mask(n - i), vmax, _mm512_maskz_loadu_ps(tail_mask(n - i), x + i));
+  const float max = _mm512_reduce_max_ps(vmax);
+  if (max == kNegInf) {
+    for (i = 0; i < n; ++i) x[i] = 0.0f;
+    return;
+  }
+  const __m512 vm = _mm512_set1_ps(max);
+  __m512d acc0 = _mm512_setzero_pd();
+  __m512d acc1 = _mm512_setzero_pd();
+  i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const __m512 e = exp512(_mm512_sub_ps(_mm512_loadu_ps(x + i), vm));
+    _mm512_storeu_ps(x + i, e);
+    add_widened(e, acc0, acc1);
+  }
+  if (i < n) {
+    const __mmask16 m = tail_mask(n - i);
+    const __m512 e = _mm512_maskz_mov_ps(m, exp512(_mm512_sub_ps(_mm512_maskz_loadu_ps(m, x + i), vm)));
+    _mm512_mask_storeu_ps(x + i, m, e);
+    add_widened(e, acc0, acc1);
+  }
+  const __m512 inv = _mm512_set1_ps(static_cast<float>(1.0 / _mm512_reduce_add_pd(_mm512_add_pd(acc0, acc1))));
+  i = 0;
+  for (; i + 16 <= n; i += 16) _mm512_storeu_ps(x + i, _mm512_mul_ps(_mm512_loadu_ps(x + i), inv));
+  if (i < n) {
+    const __mmask16 m = tail_mask(n - i);
+    _mm512_mask_storeu_ps(x + i, m, _mm512_mul_ps(_mm512_maskz_loadu_ps(m, x + i), inv));
+  }
+}
+
+inline __m512 swiglu16(__m512 g, __m512 u) {
+  const __m512 denom = _mm512_add_ps(_mm512_set1_ps(1.0f), exp512(_mm512_sub_ps(_mm512_setzero_ps(), g)));
+  return _mm512_mul_ps(_mm512_div_ps(g, denom), u);
+}
+
+void swiglu_avx512(const float* gate, const float* up, int64_t n, float* out) {
+  int64_t i = 0;
+  for (; i + 16 <= n; i += 16)
+    _mm512_storeu_ps(out + i, swiglu16(_mm512_loadu_ps(gate + i), _mm512_loadu_ps(up + i)));
+  if (i < n) {
+    const __mmask16 m = tail_mask(n - i);
+    _mm512_mask_storeu_ps(out + i, m, swiglu16(_mm512_maskz_loadu_ps(m, gate + i), _mm512_maskz_loadu_ps(m, up + i)));
+  }
+}
+
+void add_avx512(const float* a, const float* b, int64_t n, float* out) {
+  int64_t i = 0;
+  for (; i + 16 <= n; i += 16) _mm512_storeu_ps(out + i, _mm512_add_ps(_mm512_loadu_ps(a + i), _mm512_loadu_ps(b + i)));
+  if (i < n) {
+    const __mmask16 m = tail_mask(n - i);
+    _mm512_mask_storeu_ps(out + i, m, _mm512_add_ps(_mm512_maskz_loadu_ps(m, a + i), _mm512_maskz_loadu_ps(m, b + i)));
+  }
+}
+
+// Four K rows per pass share each load of q.
+void scores_avx512(const float* q, const float* k, int64_t stride, int64_t n, int head_dim, float scale,
+                   float* out) {
+  const int64_t full = head_dim / 16 * 16;
+  const __mmask16 tail = tail_mask(head_dim - full);
+  int64_t j = 0;
+  for (; j + 4 <= n; j += 4) {
+    const float* k0 = k + j * stride;
+    const float* k1 = k0 + stride;
+    const float* k2 = k1 + stride;
+    const float* k3 = k2 + stride;
+    __m512 a0 = _mm512_setzero_ps(), a1 = _mm512_setzero_ps(), a2 = _mm512_setzero_ps(), a3 = _mm512_setzero_ps();
+    for (int64_t d = 0; d < full; d += 16) {
+      const __m512 qv = _mm512_loadu_ps(q + d);
+      a0 = _mm512_fmadd_ps(qv, _mm512_loadu_ps(k0 + d), a0);
+      a1 = _mm512_fmadd_ps(qv, _mm512_loadu_ps(k1 + d), a1);
+      a2 = _mm512_fmadd_ps(qv, _mm512_loadu_ps(k2 + d), a2);
+      a3 = _mm512_fmadd_ps(qv, _mm512_loadu_ps(k3 + d), a3);
+    }
+    if (tail != 0) {
+      const __m512 qv = _mm512_maskz_loadu_ps(tail, q + full);
+      a0 = _mm512_fmadd_ps(qv, _mm512_maskz_loadu_ps(tail, k0 + full), a0);
+      a1 = _mm512_fmadd_ps(qv, _mm512_maskz_loadu_ps(tail, k1 + full), a1);
+      a2 = _mm512_fmadd_ps(qv, _mm512_maskz_loadu_ps(tail, k2 + full), a2);
+      a3 = _mm512_fmadd_ps(qv, _mm512_maskz_loadu_ps(tail, k3 + full), a3);
+    }
+    out[j] = _mm512_reduce_add_ps(a0) * scale;
+    out[j + 1] = _mm512_reduce_add_ps(a1) * scale;
+    out[j + 2] = _mm512_reduce_add_ps(a2) * scale;
+    out[j + 3] = _mm512_reduce_add_ps(a3) * scale;
+  }
+  for (; j < n; ++j) {
+    const float* kj = k + j * stride;
+    __m512 a = _mm512_setzero_ps();
+    for (int64_t d = 0; d < full; d += 16) a = _mm512_fmadd_ps(_mm512_loadu_ps(q + d), _mm512_loadu_ps(kj + d), a);
+    if (tail != 0) a = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(tail, q + full), _mm512_maskz_loadu_ps(tail, kj + full), a);
+    out[j] = _mm512_reduce_add_ps(a) * scale;
+  }
+}
+
+// NV vectors of out (16*NV floats, the last one masked by `last`) accumulated over all n rows in registers.
+template <int NV>
+void weighted_chunk(const float* p, const float* v, int64_t stride, int64_t n, __mmask16 last, float* out) {
+  __m512 acc[NV];
+  for (int u = 0; u < NV; ++u) acc[u] = _mm512_setzero_ps();
+  for (int64_t j = 0; j < n; ++j) {
+    const __m512 w = _mm512_set1_ps(p[j]);
+    const float* vj = v + j * stride;
+    for (int u = 0; u + 1 < NV; ++u) acc[u] = _mm512_fmadd_ps(w, _mm512_loadu_ps(vj + 16 * u), acc[u]);
+    acc[NV - 1] = _mm512_fmadd_ps(w, _mm512_maskz_loadu_ps(last, vj + 16 * (NV - 1)), acc[NV - 1]);
+  }
+  for (int u = 0; u + 1 < NV; ++u) _mm512_storeu_ps(out + 16 * u, acc[u]);
+  _mm512_mask_storeu_ps(out + 16 * (NV - 1), last, acc[NV - 1]);
+}
+
+void weighted_sum_avx512(const float* p, const float* v, int64_t stride, int64_t n, int head_dim, float* out) {
+  int d = 0;
+  for (; d + 128 <= head_dim; d += 128) weighted_chunk<8>(p, v + d, stride, n, 0xFFFF, out + d);
+  const int rest = head_dim - d;
+  if (rest == 0) return;
+  const int nv = (rest + 15) / 16;
+  const __mmask16 last = rest % 16 == 0 ? static_cast<__mmask16>(0xFFFF) : tail_mask(rest % 16);
+  switch (nv) {
+    case 8: weighted_chunk<8>(p, v + d, stride, n, last, out + d); break;
+    case 7: weighted_chunk<7>(p, v + d, stride, n, last, out + d); break;
+    case 6: weighted_chunk<6>(p, v + d, stride, n, last, out + d); break;
+    case 5: weighted_chunk<5>(p, v + d, stride, n, last, out + d); break;
+    case 4: weighted_chunk<4>(p, v + d, stride, n, last, out + d); break;
+    case 3: weighted_chunk<3>(p, v + d, stride, n, last, out + d); break;
+    case 2: weighted_chunk<2>(p, v + d, stride, n, last, out + d); break;
+    default: weighted_chunk<1>(p, v + d, stride, n, last, out + d); break;
+  }
+}
+
+}  // namespace
+
+OpsTable avx512_ops() {
+  return {rms_norm_avx512, softmax_avx512, swiglu_avx512, add_avx512, scores_avx512, weighted_sum_avx512};
+}
+
+}  // namespace navee::ops_detail
