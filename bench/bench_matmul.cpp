@@ -1,7 +1,8 @@
 // Matrix-product kernels on the TinyLlama-1.1B shapes (attention 2048x2048, FFN 5632x2048 / 2048x5632,
 // head 32000x2048) for decode (1 token) and prefill (64 tokens), 2 threads by default (NAVEE_BENCH_THREADS).
 // Counters: GFLOP/s (2 * rows * cols * tokens per product) and, for decode, the weight bytes streamed
-// per second (decode is memory-bound). NAVEE_ISA=scalar|avx2|avx512|neon picks the path.
+// per second (decode is memory-bound). NAVEE_ISA=scalar|avx2|avx512|neon picks the path. With
+// NAVEE_BENCH_THREADS=1 the rates are per CPU second of the calling thread.
 
 #include <navee/core/dtype.hpp>
 #include <navee/core/thread_pool.hpp>
@@ -80,7 +81,10 @@ void shapes(benchmark::internal::Benchmark* b) {
       b->Args({rows, cols, tokens});
     }
   }
-  b->ArgNames({"rows", "cols", "tokens"})->Unit(benchmark::kMicrosecond)->UseRealTime();
+  b->ArgNames({"rows", "cols", "tokens"})->Unit(benchmark::kMicrosecond);
+  // One thread runs inline, so its CPU time is the kernel's cost even on a loaded machine; with workers
+  // only wall time counts them.
+  if (bench_threads() > 1) b->UseRealTime();
 }
 
 BENCHMARK_CAPTURE(BM_matmul, q4_K, DType::Q4_K)->Apply(shapes);

@@ -25,6 +25,9 @@
 # Every key below is checked on load: unknown keys, missing required keys, negative numbers, an enter
 # distance beyond the horizon and unknown event kinds are errors that name this file, the line and the key.
 
+# The values below suit urban driving at up to ~50 km/h: at 30 km/h (8.3 m/s) 40 m is ~5 s of lead time
+# for switching the VLM to the traffic-light task.
+
 default_context:
   name: open_road      # [string, default open_road] context when no rule is engaged
   min_dwell_s: 1.0     # [s >= 0, default 0] minimum time open_road stays current once entered
@@ -33,10 +36,10 @@ contexts:
   - name: traffic_light_zone   # [string, required] snake_case, unique
     events: [traffic_light]    # [list, required] event kinds that engage this context
     priority: 30               # [int, required] higher wins; traffic-light state is the most urgent task
-    horizon_m: 150.0           # [m >= 0] announced as "next" within this distance ...
+    horizon_m: 120.0           # [m >= 0] announced as "next" within this distance ...
     horizon_s: 10.0            # [s >= 0] ... or this time at the current speed (one of the two required)
-    enter_distance_m: 60.0     # [m >= 0, required, <= horizon_m] becomes current this far before the stop line
-    enter_time_s: 5.0          # [s >= 0, optional, <= horizon_s] ... or this long before it at the current speed
+    enter_distance_m: 40.0     # [m >= 0, required, <= horizon_m] becomes current this far before the stop line
+    enter_time_s: 4.0          # [s >= 0, optional, <= horizon_s] ... or this long before it at the current speed
     leave_distance_m: 10.0     # [m >= 0, default 0] kept until this far past the stop line (inside the junction)
     release_margin_m: 5.0      # [m >= 0, default 5] extra band beyond the enter reach before an event ahead is let go
     min_dwell_s: 2.0           # [s >= 0, default 0] minimum time current once entered
@@ -46,8 +49,8 @@ contexts:
     priority: 20               # pedestrians on a crosswalk matter more than the junction's geometry
     horizon_m: 80.0
     horizon_s: 8.0
-    enter_distance_m: 30.0
-    enter_time_s: 4.0
+    enter_distance_m: 25.0
+    enter_time_s: 3.0
     leave_distance_m: 8.0      # the event sits where the route enters the crosswalk; this covers its width
     release_margin_m: 5.0
     min_dwell_s: 1.5
@@ -55,10 +58,10 @@ contexts:
   - name: intersection
     events: [intersection, stop_line]
     priority: 10
-    horizon_m: 100.0
+    horizon_m: 80.0
     horizon_s: 8.0
-    enter_distance_m: 25.0
-    enter_time_s: 3.0
+    enter_distance_m: 20.0
+    enter_time_s: 2.5
     leave_distance_m: 25.0     # the event sits at the start of the junction lanelet; this covers its length
     release_margin_m: 5.0
     min_dwell_s: 1.5

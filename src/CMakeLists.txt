@@ -39,7 +39,11 @@ if(NOT NAVEE_KERNELS_ONLY)
   target_link_libraries(navee_nav PUBLIC navee_core PRIVATE pugixml::pugixml ${GeographicLib_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json)
   target_include_directories(navee_nav PRIVATE ${GeographicLib_INCLUDE_DIRS})
 
+  # Nav-EE: tasks, profiling, exit selection, exit latency, reports.
+  navee_module(navee_ee ee)
+  target_link_libraries(navee_ee PUBLIC navee_model)
+
   # Umbrella target for applications.
   add_library(navee INTERFACE)
-  target_link_libraries(navee INTERFACE navee_model navee_nav)
+  target_link_libraries(navee INTERFACE navee_ee navee_model navee_nav)
 endif()

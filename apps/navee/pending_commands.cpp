@@ -4,5 +4,4 @@
 #include "commands.hpp"
 
 namespace navee::cli {
-void register_bench_exits(CLI::App&) {}
 }  // namespace navee::cli

@@ -11,6 +11,8 @@
 // - q4_k_m / q5_k_m: Q4_K / Q5_K everywhere, but Q6_K for attn_v.weight and ffn_down.weight in the
 //   layers llama.cpp's use_more_bits picks (the first and last eighth of the layers and every third one
 //   in between), counted in file order like llama.cpp.
+// Tensors are written in llama.cpp's loader order (tensors outside blocks first, then block by block, each
+// group by name), which is the order llama-quantize writes and counts layers in.
 // Simplification against llama.cpp: a tensor whose rows do not divide into the chosen type's blocks is
 // left as it is (llama.cpp falls back to another type), and the IQ and Q2_K/Q3_K mixes are not offered.
 
@@ -26,6 +28,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <memory>
@@ -84,6 +87,32 @@ bool is_quantizable_weight(const gguf::TensorInfo& t) {
     if (contains(t.name, keep)) return false;
   }
   return true;
+}
+
+// llama.cpp's weight_name_comparer: block index ("blk.N.", -1 outside blocks), then name.
+int block_index(std::string_view name) {
+  constexpr std::string_view prefix = "blk.";
+  if (name.substr(0, prefix.size()) != prefix) return -1;
+  int value = 0;
+  size_t i = prefix.size();
+  if (i >= name.size() || !std::isdigit(static_cast<unsigned char>(name[i]))) return -1;
+  for (; i < name.size() && std::isdigit(static_cast<unsigned char>(name[i])); ++i) {
+    if (value > 100000000) return -1;  // no real model has that many blocks; keeps the parse in range
+    value = value * 10 + (name[i] - '0');
+  }
+  return value;
+}
+
+std::vector<const gguf::TensorInfo*> in_llama_order(const std::vector<gguf::TensorInfo>& tensors) {
+  std::vector<const gguf::TensorInfo*> order;
+  for (const auto& t : tensors) order.push_back(&t);
+  std::stable_sort(order.begin(), order.end(), [](const gguf::TensorInfo* a, const gguf::TensorInfo* b) {
+    const int la = block_index(a->name);
+    const int lb = block_index(b->name);
+    if (la != lb) return la < lb;
+    return a->name < b->name;
+  });
+  return order;
 }
 
 // llama.cpp's use_more_bits(i, n).
@@ -169,11 +198,11 @@ void run_quantize(const QuantizeOptions& options) {
 
   ThreadPool pool(options.threads);
   TypeChooser chooser(*in, target, options.pure);
-  const auto& tensors = in->tensors();
+  const auto tensors = in_llama_order(in->tensors());
   uint64_t bytes_in = 0;
   uint64_t bytes_out = 0;
   for (size_t i = 0; i < tensors.size(); ++i) {
-    const gguf::TensorInfo& t = tensors[i];
+    const gguf::TensorInfo& t = *tensors[i];
     const DType to = chooser.choose(t);
     auto data = convert_tensor(*in, t, to, pool);
     std::fprintf(stderr, "[%3zu/%3zu] %-32s %-14s %5s -> %-5s %10s -> %s\n", i + 1, tensors.size(), t.name.c_str(),

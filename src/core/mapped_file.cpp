@@ -34,6 +34,18 @@ MappedFile::MappedFile(const std::filesystem::path& path) : path_(path) {
     }
   }
   ::close(fd);  // the mapping keeps the file alive
+  // Without this, faults while reading one tensor read ahead into the next ones (megabytes with the
+  // default read-ahead), so blocks past the exit would be read from disk after all.
+  if (data_ != nullptr) ::madvise(data_, size_, MADV_RANDOM);
+}
+
+void prefetch_pages(std::span<const std::byte> bytes) {
+  if (bytes.empty()) return;
+  const auto page = static_cast<uintptr_t>(::sysconf(_SC_PAGESIZE));
+  const auto begin = reinterpret_cast<uintptr_t>(bytes.data()) & ~(page - 1);
+  const auto end = reinterpret_cast<uintptr_t>(bytes.data()) + bytes.size();
+  // Advice only: a failure costs speed, never correctness.
+  ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_WILLNEED);
 }
 
 MappedFile::~MappedFile() {

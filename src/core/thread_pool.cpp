@@ -63,6 +63,22 @@ bool claim(std::atomic<int>& pending, int& index) {
 
 void finish(std::atomic<int>& pending) { pending.fetch_sub(1 << kUnclaimedBits, std::memory_order_acq_rel); }
 
+// Set while this thread runs a job of some pool. A kernel that calls run() from inside a job (nested
+// parallelism) gets its indices run inline: handing them to the pool would overwrite the job that is
+// still running and hang. (Per-thread state, not shared: the style's one-global rule is about shared state.)
+thread_local bool t_inside_job = false;
+
+class InsideJob {
+ public:
+  InsideJob() : saved_(t_inside_job) { t_inside_job = true; }
+  ~InsideJob() { t_inside_job = saved_; }
+  InsideJob(const InsideJob&) = delete;
+  InsideJob& operator=(const InsideJob&) = delete;
+
+ private:
+  bool saved_;
+};
+
 }  // namespace
 
 ThreadPool::ThreadPool(int n_threads) {
@@ -97,6 +113,7 @@ void ThreadPool::worker_loop(int /*unused*/) {
     int index = 0;
     while (claim(pending_, index)) {
       // job_ is read only after a successful claim: the claim's acquire orders it after run() set it.
+      InsideJob inside;
       try {
         (*job_)(index);
       } catch (...) {
@@ -113,6 +130,11 @@ void ThreadPool::run(const std::function<void(int)>& fn) {
     fn(0);
     return;
   }
+  if (t_inside_job) {
+    for (int i = 0; i < n_threads_; ++i) fn(i);
+    return;
+  }
+  InsideJob inside;
   error_ = nullptr;
   job_ = &fn;
   const int others = n_threads_ - 1;

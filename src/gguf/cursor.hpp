@@ -24,6 +24,23 @@ static_assert(std::endian::native == std::endian::little, "GGUF is little-endian
   fail("{}: {}: {} (at byte {})", file, field, problem, offset);
 }
 
+// A name read from the file, fit for a message: control bytes escaped, long names cut (a hostile key may be
+// a gigabyte of terminal escapes).
+inline std::string shown(std::string_view name) {
+  constexpr size_t kMaxShown = 80;
+  std::string out;
+  for (size_t i = 0; i < name.size() && i < kMaxShown; ++i) {
+    const auto c = static_cast<unsigned char>(name[i]);
+    if (c < 0x20 || c == 0x7F) {
+      out += fmt::format("\\x{:02x}", c);
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  if (name.size() > kMaxShown) out += fmt::format("... ({} bytes)", name.size());
+  return out;
+}
+
 class Cursor {
  public:
   Cursor(std::span<const std::byte> bytes, std::string_view file) : bytes_(bytes), file_(file) {}

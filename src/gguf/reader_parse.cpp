@@ -63,7 +63,7 @@ class ValueParser {
       : cur_(cur), limits_(limits), key_(key), items_left_(items_left) {}
 
   std::string field() const {
-    std::string f = fmt::format("metadata key '{}'", key_);
+    std::string f = fmt::format("metadata key '{}'", detail::shown(key_));
     for (uint64_t i : path_) f += fmt::format(" item {}", i);
     return f;
   }
@@ -208,7 +208,7 @@ void Reader::parse(const ReadLimits& limits) {
     auto key = cur.string(limits.max_string_bytes, [&] { return fmt::format("metadata entry #{} key", i); });
     if (key.empty()) fail_at(file, fmt::format("metadata entry #{} key", i), "empty key", key_at);
     if (metadata_index_.count(key) != 0)
-      fail_at(file, fmt::format("metadata key '{}'", key),
+      fail_at(file, fmt::format("metadata key '{}'", detail::shown(key)),
               fmt::format("duplicate key (first defined as entry #{})", metadata_index_.at(key)), key_at);
     ValueParser parser(cur, limits, key, array_items_left);
     const ValueType type = parser.read_type();
@@ -236,9 +236,9 @@ void Reader::parse(const ReadLimits& limits) {
     t.name = cur.string(limits.max_string_bytes, [&] { return fmt::format("tensor #{} name", i); });
     if (t.name.empty()) fail_at(file, fmt::format("tensor #{} name", i), "empty name", at);
     if (t.name.size() > kMaxTensorNameBytes)
-      fail_at(file, fmt::format("tensor #{} name '{}'", i, t.name),
+      fail_at(file, fmt::format("tensor #{} name '{}'", i, detail::shown(t.name)),
               fmt::format("{} bytes, longer than ggml's limit of {}", t.name.size(), kMaxTensorNameBytes), at);
-    const std::string field = fmt::format("tensor '{}'", t.name);
+    const std::string field = fmt::format("tensor '{}'", detail::shown(t.name));
     const auto what = [&] { return field; };
     if (tensor_index_.count(t.name) != 0)
       fail_at(file, field, fmt::format("duplicate tensor name (first defined as tensor #{})", tensor_index_.at(t.name)),
@@ -309,7 +309,7 @@ void Reader::parse(const ReadLimits& limits) {
   for (size_t i = 0; i < tensors_.size(); ++i) {
     const TensorInfo& t = tensors_[i];
     if (t.offset > data_size || t.nbytes > data_size - t.offset)
-      fail_at(file, fmt::format("tensor '{}'", t.name),
+      fail_at(file, fmt::format("tensor '{}'", detail::shown(t.name)),
               fmt::format("data [{}, {}) of the data section (file bytes from {}) lies past the end of the file "
                           "({} data bytes)",
                           t.offset, t.offset + static_cast<uint64_t>(t.nbytes), data_offset_, data_size),
@@ -325,9 +325,9 @@ void Reader::parse(const ReadLimits& limits) {
     const TensorInfo& t = tensors_[idx];
     if (t.nbytes == 0) continue;
     if (prev != nullptr && t.offset < prev->offset + prev->nbytes)
-      fail_at(file, fmt::format("tensor '{}'", t.name),
-              fmt::format("data [{}, {}) overlaps tensor '{}' at [{}, {})", t.offset, t.offset + t.nbytes, prev->name,
-                          prev->offset, prev->offset + prev->nbytes),
+      fail_at(file, fmt::format("tensor '{}'", detail::shown(t.name)),
+              fmt::format("data [{}, {}) overlaps tensor '{}' at [{}, {})", t.offset, t.offset + t.nbytes,
+                          detail::shown(prev->name), prev->offset, prev->offset + prev->nbytes),
               info_at[idx]);
     prev = &t;
   }

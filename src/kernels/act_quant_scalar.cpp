@@ -84,4 +84,14 @@ void act_quant_f32_copy(const float* x, void* dst, int64_t n) {
   std::memcpy(dst, x, static_cast<size_t>(n) * sizeof(float));
 }
 
+void act_quant_f16_as_f32(const float* x, void* dst, int64_t n) {
+  auto* y = static_cast<float*>(dst);
+  for (int64_t i = 0; i < n; ++i) y[i] = half_to_float(float_to_half(x[i]));
+}
+
+void act_quant_bf16_as_f32(const float* x, void* dst, int64_t n) {
+  auto* y = static_cast<float*>(dst);
+  for (int64_t i = 0; i < n; ++i) y[i] = bf16_to_float(float_to_bf16(x[i]));
+}
+
 }  // namespace navee::kernels

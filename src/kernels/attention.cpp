@@ -1,8 +1,12 @@
 // Causal GQA attention over an f32 KV cache, computed like ggml's non-flash path: scores = scale * q.k,
-// causal mask, softmax (ggml_soft_max_ext), weighted sum of v. Each work item is one head and a block of
-// consecutive queries; items are handed out dynamically because causality makes later queries dearer.
-// Items of heads that share a KV head are adjacent, so their K/V rows are still in cache for the next.
-
+// causal mask, an exact softmax per query (ggml_soft_max_ext), weighted sum of v.
+//
+// Work item = one head and a block of consecutive queries. Within an item K and V are walked in tiles of
+// positions small enough to stay in L1 while every query of the block uses them: one query per pass would
+// stream all of K and V from L2 per query, and that bandwidth, not arithmetic, was the limit. Scores of
+// the whole block are kept (queries x visible positions, L2-sized), so the softmax stays exact rather than
+// online. Items are handed out dynamically because causality makes later queries dearer; items of heads
+// that share a KV head are adjacent, so their K/V rows are still in cache for the next.
 #include <navee/core/error.hpp>
 #include <navee/kernels/ops.hpp>
 
@@ -16,8 +20,11 @@ namespace navee {
 
 namespace {
 
-// Queries per work item: large enough to amortise the hand-out, small enough to balance 512-token prefill.
-constexpr int64_t kQueryBlock = 16;
+// Queries per work item: enough to reuse each K/V tile many times, few enough to balance a 512-token
+// prefill over the threads.
+constexpr int64_t kQueryBlock = 32;
+// K/V rows per tile: about 16 KiB of K (and as much of V) per head dimension's width.
+constexpr int64_t kTileFloats = 4096;
 
 void check_shape(const AttentionShape& s) {
   if (s.n_q < 0 || s.pos0 < 0) fail("attention: n_q {} and pos0 {} must not be negative", s.n_q, s.pos0);
@@ -43,26 +50,44 @@ void attention(const float* q, const float* k, const float* v, float* out, const
   const int64_t q_stride = static_cast<int64_t>(s.n_heads) * hd;
   const int64_t n_blocks = (s.n_q + kQueryBlock - 1) / kQueryBlock;
   const int64_t n_items = s.n_heads * n_blocks;
-  const int64_t max_visible = s.pos0 + s.n_q;
+  const int64_t block_rows = std::min(s.n_q, kQueryBlock);
+  const int64_t tile = std::max<int64_t>(8, kTileFloats / hd);
 
   std::atomic<int64_t> next{0};
   pool.run([&](int) {
-    std::vector<float> p;  // scores, then probabilities, of one query
+    std::vector<float> scores;  // [query of the block][position], row length = the block's last visible
     for (int64_t item = next.fetch_add(1, std::memory_order_relaxed); item < n_items;
          item = next.fetch_add(1, std::memory_order_relaxed)) {
-      if (p.empty()) p.resize(static_cast<size_t>(max_visible));
       const int64_t h = item / n_blocks;
       const int64_t q_begin = (item % n_blocks) * kQueryBlock;
       const int64_t q_end = std::min(s.n_q, q_begin + kQueryBlock);
+      const int64_t width = s.pos0 + q_end;  // positions visible to the block's last query
+      const auto needed = static_cast<size_t>(block_rows * width);
+      if (scores.size() < needed) scores.resize(needed);
       const int64_t kv_head = h / group;
       const float* k_head = k + kv_head * hd;
       const float* v_head = v + kv_head * hd;
+      // Query i sees cache positions 0 .. pos0 + i (causal).
+      auto visible = [&](int64_t i) { return s.pos0 + i + 1; };
+      auto row = [&](int64_t i) { return scores.data() + (i - q_begin) * width; };
+
+      for (int64_t j0 = 0; j0 < width; j0 += tile) {
+        for (int64_t i = std::max(q_begin, j0 - s.pos0); i < q_end; ++i) {  // queries that see j0
+          const int64_t n = std::min(tile, visible(i) - j0);
+          ops.scores(q + i * q_stride + h * hd, k_head + j0 * kv_stride, kv_stride, n, s.head_dim, s.scale,
+                     row(i) + j0);
+        }
+      }
       for (int64_t i = q_begin; i < q_end; ++i) {
-        const int64_t visible = s.pos0 + i + 1;  // causal: cache positions 0 .. pos0 + i
-        const float* q_row = q + i * q_stride + h * hd;
-        ops.scores(q_row, k_head, kv_stride, visible, s.head_dim, s.scale, p.data());
-        ops.softmax(p.data(), visible);
-        ops.weighted_sum(p.data(), v_head, kv_stride, visible, s.head_dim, out + i * q_stride + h * hd);
+        ops.softmax(row(i), visible(i));
+        std::fill_n(out + i * q_stride + h * hd, hd, 0.0f);
+      }
+      for (int64_t j0 = 0; j0 < width; j0 += tile) {
+        for (int64_t i = std::max(q_begin, j0 - s.pos0); i < q_end; ++i) {
+          const int64_t n = std::min(tile, visible(i) - j0);
+          ops.weighted_sum(row(i) + j0, v_head + j0 * kv_stride, kv_stride, n, s.head_dim,
+                           out + i * q_stride + h * hd);
+        }
       }
     }
   });

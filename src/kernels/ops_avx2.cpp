@@ -178,11 +178,11 @@ void scores_avx2(const float* q, const float* k, int64_t stride, int64_t n, int 
   }
 }
 
-// NV vectors of out (8*NV floats starting at out) accumulated over all n rows, kept in registers.
+// NV vectors of out (8*NV floats starting at out) plus the sum over all n rows, kept in registers.
 template <int NV>
 void weighted_chunk(const float* p, const float* v, int64_t stride, int64_t n, float* out) {
   __m256 acc[NV];
-  for (int u = 0; u < NV; ++u) acc[u] = _mm256_setzero_ps();
+  for (int u = 0; u < NV; ++u) acc[u] = _mm256_loadu_ps(out + 8 * u);
   for (int64_t j = 0; j < n; ++j) {
     const __m256 w = _mm256_broadcast_ss(p + j);
     const float* vj = v + j * stride;
@@ -207,7 +207,7 @@ void weighted_sum_avx2(const float* p, const float* v, int64_t stride, int64_t n
   d += (head_dim - d) / 8 * 8;
   if (d < head_dim) {
     const __m256i mask = tail_mask(head_dim - d);
-    __m256 acc = _mm256_setzero_ps();
+    __m256 acc = _mm256_maskload_ps(out + d, mask);
     for (int64_t j = 0; j < n; ++j)
       acc = _mm256_fmadd_ps(_mm256_broadcast_ss(p + j), _mm256_maskload_ps(v + j * stride + d, mask), acc);
     _mm256_maskstore_ps(out + d, mask, acc);

@@ -128,59 +128,74 @@ void add_avx512(const float* a, const float* b, int64_t n, float* out) {
   }
 }
 
-// Four K rows per pass share each load of q.
+inline __m256 fold256(__m512 v) { return _mm256_add_ps(_mm512_castps512_ps256(v), _mm512_extractf32x8_ps(v, 1)); }
+
+// R rows of K against one q: every load of q serves R rows, and R independent FMA chains keep both FMA
+// units busy (with 4 the chains' latency was the limit). Sums are reduced four at a time: fold each to
+// 256 bits, then two rounds of hadd leave [s0 s1 s2 s3] split over the 128-bit halves.
+template <int R>
+inline void score_rows(const float* q, const float* k, int64_t stride, int64_t full, __mmask16 tail, float scale,
+                       float* out) {
+  __m512 acc[R];
+  for (int r = 0; r < R; ++r) acc[r] = _mm512_setzero_ps();
+  for (int64_t d = 0; d < full; d += 16) {
+    const __m512 qv = _mm512_loadu_ps(q + d);
+    for (int r = 0; r < R; ++r) acc[r] = _mm512_fmadd_ps(qv, _mm512_loadu_ps(k + r * stride + d), acc[r]);
+  }
+  if (tail != 0) {
+    const __m512 qv = _mm512_maskz_loadu_ps(tail, q + full);
+    for (int r = 0; r < R; ++r)
+      acc[r] = _mm512_fmadd_ps(qv, _mm512_maskz_loadu_ps(tail, k + r * stride + full), acc[r]);
+  }
+  if constexpr (R % 4 == 0) {
+    for (int g = 0; g < R; g += 4) {
+      const __m256 h = _mm256_hadd_ps(_mm256_hadd_ps(fold256(acc[g]), fold256(acc[g + 1])),
+                                      _mm256_hadd_ps(fold256(acc[g + 2]), fold256(acc[g + 3])));
+      const __m128 sum = _mm_add_ps(_mm256_castps256_ps128(h), _mm256_extractf128_ps(h, 1));
+      _mm_storeu_ps(out + g, _mm_mul_ps(sum, _mm_set1_ps(scale)));
+    }
+  } else {
+    for (int r = 0; r < R; ++r) out[r] = _mm512_reduce_add_ps(acc[r]) * scale;
+  }
+}
+
 void scores_avx512(const float* q, const float* k, int64_t stride, int64_t n, int head_dim, float scale,
                    float* out) {
   const int64_t full = head_dim / 16 * 16;
   const __mmask16 tail = tail_mask(head_dim - full);
   int64_t j = 0;
-  for (; j + 4 <= n; j += 4) {
-    const float* k0 = k + j * stride;
-    const float* k1 = k0 + stride;
-    const float* k2 = k1 + stride;
-    const float* k3 = k2 + stride;
-    __m512 a0 = _mm512_setzero_ps(), a1 = _mm512_setzero_ps(), a2 = _mm512_setzero_ps(), a3 = _mm512_setzero_ps();
-    for (int64_t d = 0; d < full; d += 16) {
-      const __m512 qv = _mm512_loadu_ps(q + d);
-      a0 = _mm512_fmadd_ps(qv, _mm512_loadu_ps(k0 + d), a0);
-      a1 = _mm512_fmadd_ps(qv, _mm512_loadu_ps(k1 + d), a1);
-      a2 = _mm512_fmadd_ps(qv, _mm512_loadu_ps(k2 + d), a2);
-      a3 = _mm512_fmadd_ps(qv, _mm512_loadu_ps(k3 + d), a3);
-    }
-    if (tail != 0) {
-      const __m512 qv = _mm512_maskz_loadu_ps(tail, q + full);
-      a0 = _mm512_fmadd_ps(qv, _mm512_maskz_loadu_ps(tail, k0 + full), a0);
-      a1 = _mm512_fmadd_ps(qv, _mm512_maskz_loadu_ps(tail, k1 + full), a1);
-      a2 = _mm512_fmadd_ps(qv, _mm512_maskz_loadu_ps(tail, k2 + full), a2);
-      a3 = _mm512_fmadd_ps(qv, _mm512_maskz_loadu_ps(tail, k3 + full), a3);
-    }
-    out[j] = _mm512_reduce_add_ps(a0) * scale;
-    out[j + 1] = _mm512_reduce_add_ps(a1) * scale;
-    out[j + 2] = _mm512_reduce_add_ps(a2) * scale;
-    out[j + 3] = _mm512_reduce_add_ps(a3) * scale;
+  for (; j + 8 <= n; j += 8) score_rows<8>(q, k + j * stride, stride, full, tail, scale, out + j);
+  if (j + 4 <= n) {
+    score_rows<4>(q, k + j * stride, stride, full, tail, scale, out + j);
+    j += 4;
   }
-  for (; j < n; ++j) {
-    const float* kj = k + j * stride;
-    __m512 a = _mm512_setzero_ps();
-    for (int64_t d = 0; d < full; d += 16) a = _mm512_fmadd_ps(_mm512_loadu_ps(q + d), _mm512_loadu_ps(kj + d), a);
-    if (tail != 0) a = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(tail, q + full), _mm512_maskz_loadu_ps(tail, kj + full), a);
-    out[j] = _mm512_reduce_add_ps(a) * scale;
-  }
+  for (; j < n; ++j) score_rows<1>(q, k + j * stride, stride, full, tail, scale, out + j);
 }
 
-// NV vectors of out (16*NV floats, the last one masked by `last`) accumulated over all n rows in registers.
+// NV vectors of out (16*NV floats, the last one masked by `last`) plus the sum over all n rows, in
+// registers. Even and odd rows go to separate accumulators: two independent FMA chains per vector, so a
+// 64-wide head (NV = 4) is not bound by FMA latency.
 template <int NV>
 void weighted_chunk(const float* p, const float* v, int64_t stride, int64_t n, __mmask16 last, float* out) {
-  __m512 acc[NV];
-  for (int u = 0; u < NV; ++u) acc[u] = _mm512_setzero_ps();
-  for (int64_t j = 0; j < n; ++j) {
+  __m512 even[NV];
+  __m512 odd[NV];
+  for (int u = 0; u + 1 < NV; ++u) even[u] = _mm512_loadu_ps(out + 16 * u);
+  even[NV - 1] = _mm512_maskz_loadu_ps(last, out + 16 * (NV - 1));
+  for (int u = 0; u < NV; ++u) odd[u] = _mm512_setzero_ps();
+  auto row = [&](__m512* acc, int64_t j) {
     const __m512 w = _mm512_set1_ps(p[j]);
     const float* vj = v + j * stride;
     for (int u = 0; u + 1 < NV; ++u) acc[u] = _mm512_fmadd_ps(w, _mm512_loadu_ps(vj + 16 * u), acc[u]);
     acc[NV - 1] = _mm512_fmadd_ps(w, _mm512_maskz_loadu_ps(last, vj + 16 * (NV - 1)), acc[NV - 1]);
+  };
+  int64_t j = 0;
+  for (; j + 2 <= n; j += 2) {
+    row(even, j);
+    row(odd, j + 1);
   }
-  for (int u = 0; u + 1 < NV; ++u) _mm512_storeu_ps(out + 16 * u, acc[u]);
-  _mm512_mask_storeu_ps(out + 16 * (NV - 1), last, acc[NV - 1]);
+  if (j < n) row(even, j);
+  for (int u = 0; u + 1 < NV; ++u) _mm512_storeu_ps(out + 16 * u, _mm512_add_ps(even[u], odd[u]));
+  _mm512_mask_storeu_ps(out + 16 * (NV - 1), last, _mm512_add_ps(even[NV - 1], odd[NV - 1]));
 }
 
 void weighted_sum_avx512(const float* p, const float* v, int64_t stride, int64_t n, int head_dim, float* out) {

@@ -19,7 +19,7 @@ struct OpsTable {
   // out[j] = scale * dot(q, k + j*stride) for j < n
   void (*scores)(const float* q, const float* k, int64_t stride, int64_t n, int head_dim, float scale,
                  float* out);
-  // out[d] = sum_j p[j] * v[j*stride + d]   (overwrites out)
+  // out[d] += sum_j p[j] * v[j*stride + d]   (accumulates, so a row can be summed tile by tile)
   void (*weighted_sum)(const float* p, const float* v, int64_t stride, int64_t n, int head_dim, float* out);
 };
 

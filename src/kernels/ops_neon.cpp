@@ -134,11 +134,11 @@ void scores_neon(const float* q, const float* k, int64_t stride, int64_t n, int 
   for (int64_t j = 0; j < n; ++j) out[j] = dot_neon(q, k + j * stride, full, head_dim) * scale;
 }
 
-// NV vectors of out (4*NV floats) accumulated over all n rows, kept in registers.
+// NV vectors of out (4*NV floats) plus the sum over all n rows, kept in registers.
 template <int NV>
 void weighted_chunk(const float* p, const float* v, int64_t stride, int64_t n, float* out) {
   float32x4_t acc[NV];
-  for (int u = 0; u < NV; ++u) acc[u] = vdupq_n_f32(0.0f);
+  for (int u = 0; u < NV; ++u) acc[u] = vld1q_f32(out + 4 * u);
   for (int64_t j = 0; j < n; ++j) {
     const float32x4_t w = vdupq_n_f32(p[j]);
     const float* vj = v + j * stride;
@@ -152,7 +152,7 @@ void weighted_sum_neon(const float* p, const float* v, int64_t stride, int64_t n
   for (; d + 32 <= head_dim; d += 32) weighted_chunk<8>(p, v + d, stride, n, out + d);
   for (; d + 4 <= head_dim; d += 4) weighted_chunk<1>(p, v + d, stride, n, out + d);
   for (; d < head_dim; ++d) {
-    float acc = 0.0f;
+    float acc = out[d];
     for (int64_t j = 0; j < n; ++j) acc += p[j] * v[j * stride + d];
     out[d] = acc;
   }

@@ -63,7 +63,6 @@ void scores_scalar(const float* q, const float* k, int64_t stride, int64_t n, in
 }
 
 void weighted_sum_scalar(const float* p, const float* v, int64_t stride, int64_t n, int head_dim, float* out) {
-  for (int d = 0; d < head_dim; ++d) out[d] = 0.0f;
   for (int64_t j = 0; j < n; ++j) {
     const float* vj = v + j * stride;
     const float w = p[j];

@@ -55,20 +55,19 @@ inline int nearest_int(float x) {
   return static_cast<int>(std::bit_cast<uint32_t>(v) & 0x007fffffu) - 0x00400000;
 }
 
-// Q4_K / Q5_K: scale and min of sub-block j (0..7) from the 12 packed bytes.
-inline void scale_min_k4(int j, const uint8_t* q, uint8_t& sc, uint8_t& m) {
-  if (j < 4) {
-    sc = q[j] & 63;
-    m = q[j + 4] & 63;
-  } else {
-    sc = static_cast<uint8_t>((q[j + 4] & 0xF) | ((q[j - 4] >> 6) << 4));
-    m = static_cast<uint8_t>((q[j + 4] >> 4) | ((q[j] >> 6) << 4));
-  }
-}
-
-// Unpacks the 8 scales then 8 mins of a Q4_K/Q5_K block into 16 bytes (the layout SIMD code wants).
+// Unpacks the 8 six-bit scales then the 8 six-bit mins of a Q4_K/Q5_K block into 16 bytes. Sub-blocks
+// 0..3 keep their low 6 bits in bytes 0..3 (scales) and 4..7 (mins); sub-blocks 4..7 take 4 bits from
+// bytes 8..11 and their top 2 bits from the top of bytes 0..7. Done with 32-bit masks, no branches.
 inline void unpack_scales_k4(const uint8_t* packed, uint8_t out[16]) {
-  for (int j = 0; j < 8; ++j) scale_min_k4(j, packed, out[j], out[8 + j]);
+  constexpr uint32_t kmask1 = 0x3f3f3f3fu, kmask2 = 0x0f0f0f0fu, kmask3 = 0x03030303u;
+  uint32_t u[4];
+  std::memcpy(u, packed, 12);
+  u[3] = ((u[2] >> 4) & kmask2) | (((u[1] >> 6) & kmask3) << 4);
+  const uint32_t mins_lo = u[1] & kmask1;
+  u[1] = (u[2] & kmask2) | (((u[0] >> 6) & kmask3) << 4);
+  u[2] = mins_lo;
+  u[0] &= kmask1;
+  std::memcpy(out, u, 16);
 }
 
 // Q3_K: the 16 six-bit scales, minus 32.

@@ -1,10 +1,14 @@
 // NEON dot products with the ARMv8.2 dot-product instructions (sdot): signed weights times Q8
 // activations straight into i32 lanes. Same structure as vec_dot_x86.hpp: decode() a weight block once,
-// dot() it with each token of the tile. Types without a NEON kernel keep the scalar one:
+// dot() it with each token of the tile (prefill unpacks a whole row once for all tokens). Types without a NEON kernel keep the scalar one:
 // Q4_1, Q5_0, Q5_1, Q2_K, Q3_K, Q5_K.
 
 #include <arm_neon.h>
 
+#include <algorithm>
+#include <vector>
+
+#include "act_quant.hpp"
 #include "core/quant_blocks.hpp"
 #include "vec_dot_common.hpp"
 
@@ -169,15 +173,51 @@ void tile_nt(int64_t n, const std::byte* w, size_t w_stride, int n_rows, const s
   }
 }
 
+// Prefill: each row's blocks are unpacked once into a buffer, then every group of up to four tokens runs
+// over the unpacked row.
+template <class K, int NT>
+void unpacked_row_dot(const typename K::Decoded* dec, int64_t nb, const std::byte* a, size_t a_stride, float* out,
+                      int64_t out_stride) {
+  const typename K::ABlock* act[NT];
+  for (int t = 0; t < NT; ++t) act[t] = reinterpret_cast<const typename K::ABlock*>(a + static_cast<size_t>(t) * a_stride);
+  float32x4_t acc[NT];
+  for (auto& v : acc) v = vdupq_n_f32(0.0f);
+  for (int64_t i = 0; i < nb; ++i) {
+    for (int t = 0; t < NT; ++t) K::dot(dec[i], act[t][i], acc[t]);
+  }
+  for (int t = 0; t < NT; ++t) out[t * out_stride] = vaddvq_f32(acc[t]);
+}
+
 template <class K>
 void tile(int64_t n, const std::byte* w, size_t w_stride, int n_rows, const std::byte* a, size_t a_stride, int n_tok,
           float* out, int64_t out_stride) {
   static_assert(kMaxTileTokens == 4);
   switch (n_tok) {
-    case 1: tile_nt<K, 1>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); break;
-    case 2: tile_nt<K, 2>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); break;
-    case 3: tile_nt<K, 3>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); break;
-    default: tile_nt<K, 4>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); break;
+    case 1: tile_nt<K, 1>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); return;
+    case 2: tile_nt<K, 2>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); return;
+    case 3: tile_nt<K, 3>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); return;
+    case 4: tile_nt<K, 4>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); return;
+    default: break;
+  }
+  constexpr int64_t block = sizeof(typename K::ABlock) == sizeof(block_q8_K) ? QK_K : 32;
+  const int64_t nb = n / block;
+  std::vector<typename K::Decoded> dec(static_cast<size_t>(nb));
+  for (int r = 0; r < n_rows; ++r) {
+    const auto* wb = reinterpret_cast<const typename K::WBlock*>(w + static_cast<size_t>(r) * w_stride);
+    for (int64_t i = 0; i < nb; ++i) K::decode(wb[i], dec[static_cast<size_t>(i)]);
+    int t0 = 0;
+    for (; t0 + 4 <= n_tok; t0 += 4) {
+      unpacked_row_dot<K, 4>(dec.data(), nb, a + static_cast<size_t>(t0) * a_stride, a_stride, out + t0 * out_stride + r,
+                             out_stride);
+    }
+    const std::byte* at = a + static_cast<size_t>(t0) * a_stride;
+    float* ot = out + t0 * out_stride + r;
+    switch (n_tok - t0) {
+      case 1: unpacked_row_dot<K, 1>(dec.data(), nb, at, a_stride, ot, out_stride); break;
+      case 2: unpacked_row_dot<K, 2>(dec.data(), nb, at, a_stride, ot, out_stride); break;
+      case 3: unpacked_row_dot<K, 3>(dec.data(), nb, at, a_stride, ot, out_stride); break;
+      default: break;
+    }
   }
 }
 
@@ -201,12 +241,13 @@ struct LoadBF16 {
   static float one(T v) { return bf16_to_float(v); }
 };
 
+// Weights of type L against activations already rounded to L's precision and stored as f32.
 template <class L, int NT>
 void float_tile_nt(int64_t n, const std::byte* w, size_t w_stride, int n_rows, const std::byte* a, size_t a_stride,
                    float* out, int64_t out_stride) {
   using T = typename L::T;
-  const T* act[NT];
-  for (int t = 0; t < NT; ++t) act[t] = reinterpret_cast<const T*>(a + static_cast<size_t>(t) * a_stride);
+  const float* act[NT];
+  for (int t = 0; t < NT; ++t) act[t] = reinterpret_cast<const float*>(a + static_cast<size_t>(t) * a_stride);
   for (int r = 0; r < n_rows; ++r) {
     const T* x = reinterpret_cast<const T*>(w + static_cast<size_t>(r) * w_stride);
     float32x4_t acc0[NT], acc1[NT];
@@ -215,13 +256,13 @@ void float_tile_nt(int64_t n, const std::byte* w, size_t w_stride, int n_rows, c
     for (; i + 8 <= n; i += 8) {
       const float32x4_t w0 = L::lo(x + i), w1 = L::hi(x + i);
       for (int t = 0; t < NT; ++t) {
-        acc0[t] = vfmaq_f32(acc0[t], w0, L::lo(act[t] + i));
-        acc1[t] = vfmaq_f32(acc1[t], w1, L::hi(act[t] + i));
+        acc0[t] = vfmaq_f32(acc0[t], w0, vld1q_f32(act[t] + i));
+        acc1[t] = vfmaq_f32(acc1[t], w1, vld1q_f32(act[t] + i + 4));
       }
     }
     for (int t = 0; t < NT; ++t) {
       float sum = vaddvq_f32(vaddq_f32(acc0[t], acc1[t]));
-      for (int64_t j = i; j < n; ++j) sum += L::one(x[j]) * L::one(act[t][j]);
+      for (int64_t j = i; j < n; ++j) sum += L::one(x[j]) * act[t][j];
       out[t * out_stride + r] = sum;
     }
   }
@@ -230,11 +271,16 @@ void float_tile_nt(int64_t n, const std::byte* w, size_t w_stride, int n_rows, c
 template <class L>
 void float_tile(int64_t n, const std::byte* w, size_t w_stride, int n_rows, const std::byte* a, size_t a_stride,
                 int n_tok, float* out, int64_t out_stride) {
-  switch (n_tok) {
-    case 1: float_tile_nt<L, 1>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); break;
-    case 2: float_tile_nt<L, 2>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); break;
-    case 3: float_tile_nt<L, 3>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); break;
-    default: float_tile_nt<L, 4>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); break;
+  // Token groups of four: each weight vector is converted once per group.
+  for (int t0 = 0; t0 < n_tok; t0 += kMaxTileTokens) {
+    const std::byte* at = a + static_cast<size_t>(t0) * a_stride;
+    float* ot = out + t0 * out_stride;
+    switch (std::min(kMaxTileTokens, n_tok - t0)) {
+      case 1: float_tile_nt<L, 1>(n, w, w_stride, n_rows, at, a_stride, ot, out_stride); break;
+      case 2: float_tile_nt<L, 2>(n, w, w_stride, n_rows, at, a_stride, ot, out_stride); break;
+      case 3: float_tile_nt<L, 3>(n, w, w_stride, n_rows, at, a_stride, ot, out_stride); break;
+      default: float_tile_nt<L, 4>(n, w, w_stride, n_rows, at, a_stride, ot, out_stride); break;
+    }
   }
 }
 
@@ -243,8 +289,8 @@ void float_tile(int64_t n, const std::byte* w, size_t w_stride, int n_rows, cons
 void register_neon_kernels(DType type, TypeKernels& out) {
   switch (type) {
     case DType::F32: out.dot_tile = float_tile<LoadF32>; break;
-    case DType::F16: out.dot_tile = float_tile<LoadF16>; break;
-    case DType::BF16: out.dot_tile = float_tile<LoadBF16>; break;
+    case DType::F16: out = {DType::F32, act_quant_f16_as_f32, float_tile<LoadF16>}; break;
+    case DType::BF16: out = {DType::F32, act_quant_bf16_as_f32, float_tile<LoadBF16>}; break;
     case DType::Q8_0: out.dot_tile = tile<KQ8_0>; break;
     case DType::Q4_0: out.dot_tile = tile<KQ4_0>; break;
     case DType::Q4_K: out.dot_tile = tile<KQ4_K>; break;

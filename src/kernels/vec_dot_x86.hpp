@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "act_quant.hpp"
 #include "core/quant_blocks.hpp"
 #include "vec_dot_common.hpp"
 
@@ -88,20 +89,15 @@ struct KQ4_K {
   using WBlock = block_q4_K;
   using ABlock = block_q8_K;
   struct Decoded {
-    __m256i q[8];       // sub-block j: 32 values 0..15
-    int16_t scale[8];
-    __m256i mins_pairs; // min of sub-block j/2 at i16 lane j (matches the 16 bsums)
+    __m256i q[8];            // sub-block j: 32 values 0..15
+    alignas(32) int16_t scale[16];  // scales of sub-blocks 0..7, then their mins
     float d, dmin;
   };
   static void decode(const WBlock& b, Decoded& out) {
-    uint8_t sm[16];
+    alignas(16) uint8_t sm[16];
     unpack_scales_k4(b.scales, sm);
-    alignas(32) int16_t mins[16];
-    for (int j = 0; j < 8; ++j) {
-      out.scale[j] = sm[j];
-      mins[2 * j] = mins[2 * j + 1] = sm[8 + j];
-    }
-    out.mins_pairs = _mm256_load_si256(reinterpret_cast<const __m256i*>(mins));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out.scale),
+                       _mm256_cvtepu8_epi16(_mm_load_si128(reinterpret_cast<const __m128i*>(sm))));
     const __m256i mask = _mm256_set1_epi8(0x0F);
     for (int j = 0; j < 4; ++j) {
       const __m256i bits = load256(b.qs + 32 * j);
@@ -117,9 +113,12 @@ struct KQ4_K {
       const __m256i p = _mm256_maddubs_epi16(x.q[j], load256(y.qs + 32 * j));
       sumi = _mm256_add_epi32(sumi, _mm256_madd_epi16(p, _mm256_set1_epi16(x.scale[j])));
     }
-    const __m256i mins = _mm256_madd_epi16(x.mins_pairs, load256(y.bsums));
+    // Sub-block j covers bsums 2j and 2j + 1: add those pairs, then weight them by the mins.
+    const __m256i bs = load256(y.bsums);
+    const __m128i pairs = _mm_hadd_epi16(_mm256_castsi256_si128(bs), _mm256_extracti128_si256(bs, 1));
+    const __m128i mins = _mm_madd_epi16(_mm_load_si128(reinterpret_cast<const __m128i*>(x.scale + 8)), pairs);
     acc = _mm256_fmadd_ps(_mm256_set1_ps(x.d * y.d), _mm256_cvtepi32_ps(sumi), acc);
-    acc = _mm256_fmadd_ps(_mm256_set1_ps(-x.dmin * y.d), _mm256_cvtepi32_ps(mins), acc);
+    acc = _mm256_fmadd_ps(_mm256_set1_ps(-x.dmin * y.d), _mm256_cvtepi32_ps(_mm256_zextsi128_si256(mins)), acc);
   }
 };
 
@@ -269,13 +268,14 @@ struct LoadBF16 {
   static float one(T v) { return bf16_to_float(v); }
 };
 
+// Weights of type L against activations already rounded to L's precision and stored as f32.
 template <class L, int NT>
 void float_tile_nt(int64_t n, const std::byte* w, size_t w_stride, int n_rows, const std::byte* a, size_t a_stride,
                    float* out, int64_t out_stride) {
   using T = typename L::T;
   constexpr int NA = NT == 1 ? 4 : (NT == 2 ? 2 : 1);  // independent FMA chains per token
-  const T* act[NT];
-  for (int t = 0; t < NT; ++t) act[t] = reinterpret_cast<const T*>(a + static_cast<size_t>(t) * a_stride);
+  const float* act[NT];
+  for (int t = 0; t < NT; ++t) act[t] = reinterpret_cast<const float*>(a + static_cast<size_t>(t) * a_stride);
   for (int r = 0; r < n_rows; ++r) {
     const T* x = reinterpret_cast<const T*>(w + static_cast<size_t>(r) * w_stride);
     __m256 acc[NA][NT];
@@ -285,18 +285,18 @@ void float_tile_nt(int64_t n, const std::byte* w, size_t w_stride, int n_rows, c
     for (; i + 8 * NA <= n; i += 8 * NA) {
       for (int u = 0; u < NA; ++u) {
         const __m256 wv = L::load8(x + i + 8 * u);
-        for (int t = 0; t < NT; ++t) acc[u][t] = _mm256_fmadd_ps(wv, L::load8(act[t] + i + 8 * u), acc[u][t]);
+        for (int t = 0; t < NT; ++t) acc[u][t] = _mm256_fmadd_ps(wv, _mm256_loadu_ps(act[t] + i + 8 * u), acc[u][t]);
       }
     }
     for (; i + 8 <= n; i += 8) {
       const __m256 wv = L::load8(x + i);
-      for (int t = 0; t < NT; ++t) acc[0][t] = _mm256_fmadd_ps(wv, L::load8(act[t] + i), acc[0][t]);
+      for (int t = 0; t < NT; ++t) acc[0][t] = _mm256_fmadd_ps(wv, _mm256_loadu_ps(act[t] + i), acc[0][t]);
     }
     for (int t = 0; t < NT; ++t) {
       __m256 s = acc[0][t];
       for (int u = 1; u < NA; ++u) s = _mm256_add_ps(s, acc[u][t]);
       float sum = hsum(s);
-      for (int64_t j = i; j < n; ++j) sum += L::one(x[j]) * L::one(act[t][j]);
+      for (int64_t j = i; j < n; ++j) sum += L::one(x[j]) * act[t][j];
       out[t * out_stride + r] = sum;
     }
   }
@@ -321,8 +321,8 @@ void float_tile(int64_t n, const std::byte* w, size_t w_stride, int n_rows, cons
 inline void register_x86_common(DType type, TypeKernels& out) {
   switch (type) {
     case DType::F32: out.dot_tile = float_tile<LoadF32>; break;
-    case DType::F16: out.dot_tile = float_tile<LoadF16>; break;
-    case DType::BF16: out.dot_tile = float_tile<LoadBF16>; break;
+    case DType::F16: out = {DType::F32, act_quant_f16_as_f32, float_tile<LoadF16>}; break;
+    case DType::BF16: out = {DType::F32, act_quant_bf16_as_f32, float_tile<LoadBF16>}; break;
     case DType::Q8_0: out.dot_tile = tile<KQ8_0>; break;
     case DType::Q4_0: out.dot_tile = tile<KQ4_0>; break;
     case DType::Q4_K: out.dot_tile = tile<KQ4_K>; break;

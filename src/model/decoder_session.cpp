@@ -4,6 +4,7 @@
 
 #include <navee/core/dtype.hpp>
 #include <navee/core/error.hpp>
+#include <navee/core/mapped_file.hpp>
 #include <navee/kernels/ops.hpp>
 #include <navee/model/decoder_session.hpp>
 
@@ -38,6 +39,19 @@ DecoderSession::DecoderSession(std::shared_ptr<const LlamaModel> model, const Se
     v_cache_.emplace_back(new float[static_cast<size_t>(n_ctx_) * kv_dim]);
   }
   kv_len_.assign(static_cast<size_t>(max_depth_), 0);
+  prefetch_weights();
+}
+
+void DecoderSession::prefetch_weights() const {
+  // The blocks this session can run, and the head; token_embd is read a row per token, so left to faults.
+  const auto bytes = [](const WeightMatrix& w) {
+    return std::span<const std::byte>(w.data, w.row_bytes() * static_cast<size_t>(w.rows));
+  };
+  prefetch_pages(bytes(model_->output()));
+  for (int l = 0; l < max_depth_; ++l) {
+    const LlamaBlock& b = model_->block(l);
+    for (const WeightMatrix* w : {&b.wq, &b.wk, &b.wv, &b.wo, &b.w_gate, &b.w_up, &b.w_down}) prefetch_pages(bytes(*w));
+  }
 }
 
 int DecoderSession::cached_depth() const {

@@ -42,6 +42,38 @@ void append_unescaped(std::string_view piece, std::string& out) {
   }
 }
 
+// A stretch of the input: either text still to segment or a user-defined token already matched.
+struct Fragment {
+  std::string_view text;
+  int32_t token = -1;
+};
+
+// Cuts the text at every occurrence of a user-defined piece, longest pieces first, as llama.cpp's
+// tokenizer_st_partition does when special-token parsing is off (control and unknown pieces stay text).
+std::vector<Fragment> split_user_defined(const tokenizer_detail::Vocabulary& vocab, std::string_view text) {
+  std::vector<Fragment> fragments;
+  if (!text.empty()) fragments.push_back({text, -1});
+  for (const int32_t id : vocab.user_defined_longest_first) {
+    const std::string_view piece = vocab.pieces[static_cast<size_t>(id)];
+    std::vector<Fragment> next;
+    for (const Fragment& f : fragments) {
+      if (f.token >= 0) {
+        next.push_back(f);
+        continue;
+      }
+      std::string_view rest = f.text;
+      for (size_t at = rest.find(piece); at != std::string_view::npos; at = rest.find(piece)) {
+        if (at > 0) next.push_back({rest.substr(0, at), -1});
+        next.push_back({{}, id});
+        rest.remove_prefix(at + piece.size());
+      }
+      if (!rest.empty()) next.push_back({rest, -1});
+    }
+    fragments = std::move(next);
+  }
+  return fragments;
+}
+
 }  // namespace
 
 Tokenizer::Tokenizer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -53,10 +85,18 @@ std::vector<int32_t> Tokenizer::encode(std::string_view text, const EncodeOption
   std::vector<int32_t> ids;
   ids.reserve(text.size() / 3 + 4);
   if (options.add_bos) ids.push_back(impl_->bos);
-  // Like llama.cpp, an empty text adds nothing, not even the leading space piece.
-  if (!text.empty()) {
-    const std::string escaped = escape_spaces(text, options.add_space_prefix);
+  // Like llama.cpp, an empty text adds nothing, not even the leading space piece; and the space prefix
+  // goes on the first text fragment and on every fragment that follows a user-defined token.
+  bool after_token = true;
+  for (const Fragment& f : split_user_defined(impl_->vocab, text)) {
+    if (f.token >= 0) {
+      ids.push_back(f.token);
+      after_token = true;
+      continue;
+    }
+    const std::string escaped = escape_spaces(f.text, options.add_space_prefix && after_token);
     tokenizer_detail::spm_segment(impl_->vocab, escaped, impl_->unk, ids);
+    after_token = false;
   }
   if (options.add_eos) ids.push_back(impl_->eos);
   return ids;

@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 namespace navee::tokenizer_detail {
 namespace {
 
@@ -41,6 +43,17 @@ void index_vocabulary(Vocabulary& vocab, std::string_view where) {
     }
     vocab.byte_values[i] = *value;
   }
+
+  vocab.user_defined_longest_first.clear();
+  for (size_t i = 0; i < vocab.pieces.size(); ++i) {
+    if (vocab.types[i] == TokenType::UserDefined && !vocab.pieces[i].empty()) {
+      vocab.user_defined_longest_first.push_back(static_cast<int32_t>(i));
+    }
+  }
+  std::stable_sort(vocab.user_defined_longest_first.begin(), vocab.user_defined_longest_first.end(),
+                   [&](int32_t a, int32_t b) {
+                     return vocab.pieces[static_cast<size_t>(a)].size() > vocab.pieces[static_cast<size_t>(b)].size();
+                   });
 
   for (int b = 0; b < 256; ++b) {
     // llama.cpp looks for "<0xNN>" (upper-case hex) and then for the one-byte piece itself.

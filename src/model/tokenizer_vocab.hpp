@@ -30,6 +30,9 @@ struct Vocabulary {
   std::array<std::optional<int32_t>, 256> byte_ids{};
   // For byte tokens: the byte their "<0xNN>" text stands for (decoding).
   std::vector<uint8_t> byte_values;
+  // User-defined pieces, longest first: llama.cpp matches these in the raw text before segmentation,
+  // even when special-token text is otherwise left literal.
+  std::vector<int32_t> user_defined_longest_first;
 
   int32_t size() const { return static_cast<int32_t>(pieces.size()); }
   std::optional<int32_t> find(std::string_view piece) const {

@@ -9,9 +9,9 @@ namespace navee::nav {
 std::string lookahead_json(double x, double y, double yaw, double speed_mps, std::optional<double> horizon_m,
                            const std::optional<RouteMatch>& match, std::span<const UpcomingEvent> upcoming,
                            double route_length_m) {
-  nlohmann::json j;
+  nlohmann::ordered_json j;
   j["pose"] = {{"x", x}, {"y", y}, {"yaw", yaw}, {"speed_mps", speed_mps}};
-  j["horizon_m"] = horizon_m ? nlohmann::json(*horizon_m) : nlohmann::json(nullptr);
+  j["horizon_m"] = horizon_m ? nlohmann::ordered_json(*horizon_m) : nlohmann::ordered_json(nullptr);
   j["route_length_m"] = json_metres(route_length_m);
   if (match) {
     j["match"] = {{"lanelet_id", match->lanelet_id},
@@ -23,7 +23,7 @@ std::string lookahead_json(double x, double y, double yaw, double speed_mps, std
   } else {
     j["match"] = nullptr;
   }
-  nlohmann::json events = nlohmann::json::array();
+  nlohmann::ordered_json events = nlohmann::ordered_json::array();
   for (const UpcomingEvent& u : upcoming) events.push_back(upcoming_json(u));
   j["events"] = std::move(events);
   return j.dump(2) + "\n";

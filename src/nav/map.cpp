@@ -59,17 +59,21 @@ std::span<const Member> RegulatoryElement::role(std::string_view name) const {
 
 namespace {
 
+using Index = std::vector<std::pair<Id, size_t>>;
+
 template <typename T>
-void build_index(const std::vector<T>& items, std::unordered_map<Id, size_t>& index) {
+void build_index(const std::vector<T>& items, Index& index) {
   index.clear();
   index.reserve(items.size());
-  for (size_t i = 0; i < items.size(); ++i) index.emplace(items[i].id, i);
+  for (size_t i = 0; i < items.size(); ++i) index.emplace_back(items[i].id, i);
+  std::sort(index.begin(), index.end());
 }
 
 template <typename T>
-const T* lookup(const std::vector<T>& items, const std::unordered_map<Id, size_t>& index, Id id) {
-  const auto it = index.find(id);
-  return it == index.end() ? nullptr : &items[it->second];
+const T* lookup(const std::vector<T>& items, const Index& index, Id id) {
+  const auto it = std::lower_bound(index.begin(), index.end(), id,
+                                   [](const std::pair<Id, size_t>& entry, Id key) { return entry.first < key; });
+  return it == index.end() || it->first != id ? nullptr : &items[it->second];
 }
 
 }  // namespace

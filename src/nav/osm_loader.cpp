@@ -11,7 +11,8 @@
 #include <cmath>
 #include <cstring>
 #include <optional>
-#include <unordered_set>
+#include <algorithm>
+#include <vector>
 
 namespace navee::nav {
 namespace {
@@ -36,6 +37,10 @@ std::optional<double> parse_double(const char* text) {
 
 Attributes read_tags(const pugi::xml_node& element) {
   Attributes attributes;
+  // One allocation per element instead of a growing vector: maps carry millions of tagged nodes.
+  size_t count = 0;
+  for (const pugi::xml_node tag : element.children("tag")) count += tag ? 1 : 0;
+  attributes.reserve(count);
   for (const pugi::xml_node tag : element.children("tag")) {
     const pugi::xml_attribute k = tag.attribute("k");
     if (!k) continue;
@@ -95,15 +100,10 @@ class NodePlacer {
 
 void read_nodes(const pugi::xml_node& root, const LoadOptions& options, LaneletMap& map) {
   NodePlacer placer(options);
-  std::unordered_set<Id> seen;
   for (const pugi::xml_node element : root.children("node")) {
     const auto id = parse_id(element.attribute("id").value());
     if (!id) {
       map.warnings.push_back({"node", 0, fmt::format("node with invalid id '{}' skipped", element.attribute("id").value())});
-      continue;
-    }
-    if (!seen.insert(*id).second) {
-      map.warnings.push_back({"node", *id, "duplicate node id; later definition skipped"});
       continue;
     }
     Node node;
@@ -126,23 +126,18 @@ void read_nodes(const pugi::xml_node& root, const LoadOptions& options, LaneletM
   }
 }
 
-void read_ways(const pugi::xml_node& root, LaneletMap& map, const std::unordered_set<Id>& node_ids) {
-  std::unordered_set<Id> seen;
+void read_ways(const pugi::xml_node& root, LaneletMap& map) {
   for (const pugi::xml_node element : root.children("way")) {
     const auto id = parse_id(element.attribute("id").value());
     if (!id) {
       map.warnings.push_back({"way", 0, fmt::format("way with invalid id '{}' skipped", element.attribute("id").value())});
       continue;
     }
-    if (!seen.insert(*id).second) {
-      map.warnings.push_back({"way", *id, "duplicate way id; later definition skipped"});
-      continue;
-    }
     Way way;
     way.id = *id;
     for (const pugi::xml_node nd : element.children("nd")) {
       const auto ref = parse_id(nd.attribute("ref").value());
-      if (!ref || node_ids.count(*ref) == 0) {
+      if (!ref || map.find_node(*ref) == nullptr) {
         map.warnings.push_back({"way", *id, fmt::format("references missing node {}; reference dropped", nd.attribute("ref").value())});
         continue;
       }
@@ -161,15 +156,10 @@ void read_ways(const pugi::xml_node& root, LaneletMap& map, const std::unordered
 }
 
 void read_relations(const pugi::xml_node& root, LaneletMap& map) {
-  std::unordered_set<Id> seen;
   for (const pugi::xml_node element : root.children("relation")) {
     const auto id = parse_id(element.attribute("id").value());
     if (!id) {
       map.warnings.push_back({"relation", 0, fmt::format("relation with invalid id '{}' skipped", element.attribute("id").value())});
-      continue;
-    }
-    if (!seen.insert(*id).second) {
-      map.warnings.push_back({"relation", *id, "duplicate relation id; later definition skipped"});
       continue;
     }
     Relation relation;
@@ -199,22 +189,49 @@ void read_relations(const pugi::xml_node& root, LaneletMap& map) {
   }
 }
 
+// Keeps the first element of each id (file order) and warns about the others. Sorting positions by id
+// finds them without a hash set of every id.
+template <typename T>
+void drop_duplicates(std::vector<T>& items, const char* kind, LaneletMap& map) {
+  std::vector<std::pair<Id, size_t>> order(items.size());
+  for (size_t i = 0; i < items.size(); ++i) order[i] = {items[i].id, i};
+  std::sort(order.begin(), order.end());
+  std::vector<bool> drop(items.size(), false);
+  bool any = false;
+  for (size_t i = 1; i < order.size(); ++i) {
+    if (order[i].first != order[i - 1].first) continue;
+    drop[order[i].second] = true;
+    any = true;
+    map.warnings.push_back({kind, order[i].first, fmt::format("duplicate {} id; later definition skipped", kind)});
+  }
+  if (!any) return;
+  size_t kept = 0;
+  for (size_t i = 0; i < items.size(); ++i)
+    if (!drop[i]) items[kept++] = std::move(items[i]);
+  items.resize(kept);
+}
+
 LaneletMap load_document(const pugi::xml_document& doc, const LoadOptions& options, std::string source) {
   const pugi::xml_node root = doc.child("osm");
   if (!root) fail("{}: not an OSM file (no <osm> root element)", source);
   LaneletMap map;
   map.source = std::move(source);
   read_nodes(root, options, map);
-  std::unordered_set<Id> node_ids;
-  node_ids.reserve(map.nodes.size());
-  for (const Node& n : map.nodes) node_ids.insert(n.id);
-  read_ways(root, map, node_ids);
+  drop_duplicates(map.nodes, "node", map);
+  map.reindex();
+  read_ways(root, map);
+  drop_duplicates(map.ways, "way", map);
   read_relations(root, map);
+  drop_duplicates(map.relations, "relation", map);
   map.reindex();
   detail::build_lanelet_layers(map);
   map.reindex();
   return map;
 }
+
+// Entities and CDATA as usual; no end-of-line or attribute-whitespace normalisation, which OSM maps do
+// not need and which costs a pass over every value of a large file.
+constexpr unsigned kParseOptions = pugi::parse_cdata | pugi::parse_escapes;
 
 [[noreturn]] void xml_error(const std::string& source, const pugi::xml_parse_result& result) {
   fail("{}: malformed XML at byte offset {}: {}", source, static_cast<long long>(result.offset), result.description());
@@ -224,7 +241,7 @@ LaneletMap load_document(const pugi::xml_document& doc, const LoadOptions& optio
 
 LaneletMap load_file(const std::filesystem::path& path, const LoadOptions& options) {
   pugi::xml_document doc;
-  const pugi::xml_parse_result result = doc.load_file(path.c_str());
+  const pugi::xml_parse_result result = doc.load_file(path.c_str(), kParseOptions);
   if (result.status == pugi::status_file_not_found || result.status == pugi::status_io_error)
     fail("{}: cannot read map file: {}", path.string(), result.description());
   if (!result) xml_error(path.string(), result);
@@ -233,7 +250,7 @@ LaneletMap load_file(const std::filesystem::path& path, const LoadOptions& optio
 
 LaneletMap load_buffer(std::string_view xml, const LoadOptions& options, std::string_view source_name) {
   pugi::xml_document doc;
-  const pugi::xml_parse_result result = doc.load_buffer(xml.data(), xml.size());
+  const pugi::xml_parse_result result = doc.load_buffer(xml.data(), xml.size(), kParseOptions);
   if (!result) xml_error(std::string(source_name), result);
   return load_document(doc, options, std::string(source_name));
 }

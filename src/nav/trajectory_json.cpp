@@ -10,15 +10,15 @@ namespace {
 double json_seconds(double v) { return std::round(v * 1000.0) / 1000.0; }
 
 // Arc position of a sample; null when it was off the route.
-nlohmann::json sample_arc(const ReplaySample& s) {
-  return s.match ? nlohmann::json(json_metres(s.match->arc_position_m)) : nlohmann::json(nullptr);
+nlohmann::ordered_json sample_arc(const ReplaySample& s) {
+  return s.match ? nlohmann::ordered_json(json_metres(s.match->arc_position_m)) : nlohmann::ordered_json(nullptr);
 }
 
 }  // namespace
 
 std::string replay_timeline_json(const ReplayResult& result, const RouteLookahead& lookahead,
                                  const SceneContextRules& rules, const ReplaySources& sources) {
-  nlohmann::json j;
+  nlohmann::ordered_json j;
   j["map"] = sources.map;
   j["trajectory"] = sources.trajectory;
   j["rules"] = rules.source;
@@ -32,17 +32,17 @@ std::string replay_timeline_json(const ReplayResult& result, const RouteLookahea
     j["t_end"] = json_seconds(result.samples.back().pose.t_s);
   }
 
-  nlohmann::json changes = nlohmann::json::array();
+  nlohmann::ordered_json changes = nlohmann::ordered_json::array();
   for (const ContextChange& c : result.timeline) {
     changes.push_back({{"t", json_seconds(c.t_s)},
                        {"arc_position_m", json_metres(c.arc_position_m)},
-                       {"from", c.from.empty() ? nlohmann::json(nullptr) : nlohmann::json(c.from)},
+                       {"from", c.from.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(c.from)},
                        {"to", c.to},
-                       {"cause", c.cause ? event_json(*c.cause) : nlohmann::json(nullptr)}});
+                       {"cause", c.cause ? event_json(*c.cause) : nlohmann::ordered_json(nullptr)}});
   }
   j["context_changes"] = std::move(changes);
 
-  nlohmann::json segments = nlohmann::json::array();
+  nlohmann::ordered_json segments = nlohmann::ordered_json::array();
   for (const ContextSegment& s : result.segments) {
     const ReplaySample& a = result.samples[s.first_sample];
     const ReplaySample& b = result.samples[s.last_sample];
@@ -55,15 +55,15 @@ std::string replay_timeline_json(const ReplayResult& result, const RouteLookahea
   }
   j["segments"] = std::move(segments);
 
-  nlohmann::json passed = nlohmann::json::array();
+  nlohmann::ordered_json passed = nlohmann::ordered_json::array();
   for (const PassedEvent& p : result.passed) {
-    nlohmann::json e = event_json(p.event);
+    nlohmann::ordered_json e = event_json(p.event);
     e["t"] = json_seconds(p.t_s);
     passed.push_back(std::move(e));
   }
   j["events_passed"] = std::move(passed);
 
-  nlohmann::json all = nlohmann::json::array();
+  nlohmann::ordered_json all = nlohmann::ordered_json::array();
   for (const RouteEvent& e : lookahead.events()) all.push_back(event_json(e));
   j["route_events"] = std::move(all);
   return j.dump(2) + "\n";

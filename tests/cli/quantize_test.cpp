@@ -6,6 +6,7 @@
 
 #include "support/shared_data.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -19,12 +20,12 @@ namespace {
 const std::filesystem::path kBinary = NAVEE_BINARY_DIR "/bin/navee";
 
 int run_navee(const std::string& args) {
-  const std::string command = "\"" + kBinary.string() + "\" " + args + " 2>/dev/null";
+  const std::string command = fmt::format("\"{}\" {} 2>/dev/null", kBinary.string(), args);
   return std::system(command.c_str());
 }
 
 std::filesystem::path temp_output(const std::string& name) {
-  return std::filesystem::path(::testing::TempDir()) / ("navee_quantize_test_" + name);
+  return std::filesystem::path(::testing::TempDir()) / fmt::format("navee_quantize_test_{}", name);
 }
 
 // Every tensor of `reference` is in `made` with the same shape, type and bytes, in the same order.
@@ -45,17 +46,16 @@ void expect_same_tensors(const gguf::Reader& made, const gguf::Reader& reference
 }
 
 void check_reproduces(const std::string& type, const std::string& fixture, int64_t file_type) {
-  const std::string dir = "fixtures/models/";
-  NAVEE_REQUIRE_SHARED(dir + "tiny-llama-f32.gguf");
-  NAVEE_REQUIRE_SHARED(dir + fixture);
+  NAVEE_REQUIRE_SHARED("fixtures/models/tiny-llama-f32.gguf");
+  NAVEE_REQUIRE_SHARED(fmt::format("fixtures/models/{}", fixture));
   ASSERT_TRUE(std::filesystem::exists(kBinary)) << kBinary << " is not built (target navee_cli)";
-  const auto out = temp_output(type + ".gguf");
+  const auto out = temp_output(fmt::format("{}.gguf", type));
   std::filesystem::remove(out);
-  const std::string input = test::shared_path(dir + "tiny-llama-f32.gguf").string();
-  ASSERT_EQ(run_navee("quantize \"" + input + "\" \"" + out.string() + "\" " + type), 0);
+  const std::string input = test::shared_path("fixtures/models/tiny-llama-f32.gguf").string();
+  ASSERT_EQ(run_navee(fmt::format("quantize \"{}\" \"{}\" {}", input, out.string(), type)), 0);
 
   const auto made = gguf::Reader::open(out);
-  const auto reference = gguf::Reader::open(test::shared_path(dir + fixture));
+  const auto reference = gguf::Reader::open(test::shared_path(fmt::format("fixtures/models/{}", fixture)));
   expect_same_tensors(*made, *reference);
   EXPECT_EQ(made->get_int("general.file_type"), file_type);
   EXPECT_EQ(made->get_int("general.quantization_version"), 2);
@@ -71,7 +71,19 @@ TEST(QuantizeCommand, Q4_0ReproducesTheFixture) { check_reproduces("q4_0", "tiny
 // The mix: Q4_K, with Q6_K for output.weight and for attn_v/ffn_down in blocks 2 and 3 of 4.
 TEST(QuantizeCommand, Q4_K_MReproducesTheFixture) { check_reproduces("q4_k_m", "tiny-llama-q4_k_m.gguf", 15); }
 
-TEST(QuantizeCommand, F16ReproducesTheFixture) { check_reproduces("f16", "tiny-llama-f16.gguf", 1); }
+TEST(QuantizeCommand, Q5_K_MReproducesTheFixture) { check_reproduces("q5_k_m", "tiny-llama-q5_k_m.gguf", 17); }
+
+TEST(QuantizeCommand, OtherSingleTypesReproduceTheFixtures) {
+  check_reproduces("q4_1", "tiny-llama-q4_1.gguf", 3);
+  check_reproduces("q5_0", "tiny-llama-q5_0.gguf", 8);
+  check_reproduces("q5_1", "tiny-llama-q5_1.gguf", 9);
+  check_reproduces("q6_k", "tiny-llama-q6_k.gguf", 18);
+}
+
+TEST(QuantizeCommand, F16AndBf16ReproduceTheFixtures) {
+  check_reproduces("f16", "tiny-llama-f16.gguf", 1);
+  check_reproduces("bf16", "tiny-llama-bf16.gguf", 32);
+}
 
 TEST(QuantizeCommand, RefusesUnknownTypesAndMissingFiles) {
   NAVEE_REQUIRE_SHARED("fixtures/models/tiny-llama-f32.gguf");
@@ -79,8 +91,8 @@ TEST(QuantizeCommand, RefusesUnknownTypesAndMissingFiles) {
   const std::string input = test::shared_path("fixtures/models/tiny-llama-f32.gguf").string();
   const auto out = temp_output("refused.gguf");
   std::filesystem::remove(out);
-  EXPECT_NE(run_navee("quantize \"" + input + "\" \"" + out.string() + "\" iq2_xxs"), 0);
-  EXPECT_NE(run_navee("quantize /nonexistent/model.gguf \"" + out.string() + "\" q8_0"), 0);
+  EXPECT_NE(run_navee(fmt::format("quantize \"{}\" \"{}\" iq2_xxs", input, out.string())), 0);
+  EXPECT_NE(run_navee(fmt::format("quantize /nonexistent/model.gguf \"{}\" q8_0", out.string())), 0);
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 

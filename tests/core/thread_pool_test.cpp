@@ -94,5 +94,17 @@ TEST(ThreadPool, RethrowsCallerThreadExceptionAfterWorkersFinish) {
   EXPECT_EQ(finished.load(), 2);  // run() waited for the workers before rethrowing
 }
 
+TEST(ThreadPool, NestedRunFromAJobRunsInline) {
+  ThreadPool pool(3);
+  std::atomic<int> inner{0};
+  pool.parallel_for(3, 1, [&](int64_t, int64_t) {
+    pool.parallel_for(4, 1, [&](int64_t b, int64_t e) { inner += static_cast<int>(e - b); });
+  });
+  EXPECT_EQ(inner.load(), 12);
+  std::atomic<int> after{0};
+  pool.run([&](int) { after++; });  // the pool is still usable afterwards
+  EXPECT_EQ(after.load(), 3);
+}
+
 }  // namespace
 }  // namespace navee

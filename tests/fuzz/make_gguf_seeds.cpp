@@ -49,7 +49,8 @@ Writer small_model(uint32_t alignment) {
   w.set_string("general.architecture", "llama");
   w.set_u32("general.alignment", alignment);
   w.set_u32("llama.block_count", 1);
-  w.set("tokenizer.ggml.tokens", Value{Array{ValueType::STRING, {Value{std::string("<unk>")}, Value{std::string("x")}}}});
+  w.set("tokenizer.ggml.tokens",
+        Value{Array{ValueType::STRING, {Value{std::string("<unk>")}, Value{std::string("x")}}}});
   w.add_tensor("token_embd.weight", {4, 2}, DType::F32, filled(32, 1));
   w.add_tensor("blk.0.attn_q.weight", {32, 1}, DType::Q8_0, filled(34, 2));
   w.add_tensor("blk.0.ffn_up.weight", {256}, DType::Q4_K, filled(144, 3));

@@ -29,7 +29,8 @@ TEST(GgufMalformed, EveryTruncationThrowsAndNeverCrashes) {
   const auto full = test::small_valid_image();
   const auto r = Reader::from_bytes(full, "full.gguf");
   uint64_t data_end = 0;  // the trailing padding after the last tensor is not needed
-  for (const TensorInfo& t : r->tensors()) data_end = std::max<uint64_t>(data_end, r->data_offset() + t.offset + t.nbytes);
+  for (const TensorInfo& t : r->tensors())
+    data_end = std::max<uint64_t>(data_end, r->data_offset() + t.offset + t.nbytes);
   ASSERT_LT(data_end, full.size());
   for (size_t n = 0; n < full.size(); ++n) {
     const std::vector<std::byte> prefix(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(n));
@@ -196,12 +197,23 @@ TEST(GgufMalformed, DuplicateKeys) {
                     HasSubstr("at byte 57")));
 }
 
+TEST(GgufMalformed, NamesInMessagesAreEscapedAndCut) {
+  const std::string key = "k\x1b[2J" + std::string(200, 'a');
+  ImageBuilder b;
+  b.header(3, 0, 2).kv_u32(key, 1).kv_u32(key, 2);
+  const std::string message = read_error(b.bytes);
+  EXPECT_THAT(message, HasSubstr("metadata key 'k\\x1b[2Jaaa"));
+  EXPECT_THAT(message, HasSubstr("... (205 bytes)': duplicate key"));
+  EXPECT_LT(message.size(), 250u);
+}
+
 TEST(GgufMalformed, BadAlignment) {
   for (uint32_t a : {0u, 3u, 48u}) {
     ImageBuilder b;
     b.header(3, 0, 1).kv_u32("general.alignment", a);
     EXPECT_THAT(read_error(b.bytes),
-                HasSubstr(fmt::format("metadata key 'general.alignment': value {}, expected a non-zero power of two", a)));
+                HasSubstr(fmt::format("metadata key 'general.alignment': value {}, expected a non-zero power of two",
+                                      a)));
   }
   ImageBuilder wrong_type;
   wrong_type.header(3, 0, 1).str("general.alignment").u32(5).u32(32);

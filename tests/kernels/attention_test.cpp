@@ -83,6 +83,8 @@ struct Config {
 const Config kConfigs[] = {
     {1, 0, 1, 4, 4, 64},      {1, 40, 45, 8, 2, 64},   {13, 7, 20, 8, 2, 128}, {13, 30, 43, 8, 1, 80},
     {13, 5, 18, 4, 4, 80},    {1, 543, 544, 8, 1, 128}, {40, 0, 40, 4, 4, 64}, {13, 2, 15, 8, 2, 7},
+    // Several query blocks and K/V tiles, with the block and tile edges falling mid-row.
+    {70, 30, 100, 4, 2, 64},  {45, 60, 110, 8, 2, 80},
 };
 
 TEST(Attention, ReferenceMatchesOracle) {
@@ -102,7 +104,8 @@ TEST(Attention, SingleVisiblePositionReturnsV) {
   const std::vector<float> out = run_attention(c, pool);
   for (int h = 0; h < 8; ++h)
     for (int d = 0; d < 64; ++d)
-      EXPECT_FLOAT_EQ(out[static_cast<size_t>(h * 64 + d)], c.v[static_cast<size_t>((h / 4) * 64 + d)]) << h << " " << d;
+      EXPECT_FLOAT_EQ(out[static_cast<size_t>(h * 64 + d)], c.v[static_cast<size_t>((h / 4) * 64 + d)])
+          << h << " " << d;
 }
 
 TEST(Attention, HeadsReadTheirGroupsKvHead) {

@@ -263,6 +263,21 @@ TEST(TokenizerMerges, CharacterWithoutPieceOrByteTokenBecomesUnknown) {
   EXPECT_EQ(tok.decode(tok.encode("acb")), "ab");
 }
 
+TEST(TokenizerMerges, UserDefinedPiecesAreMatchedInTheRawTextControlPiecesAreNot) {
+  auto pieces = kAbPieces;
+  pieces.push_back("<x>");
+  auto types = kAbTypes;
+  types.push_back(4);  // user-defined
+  const auto m = small_model({pieces, std::nullopt, types});
+  const Tokenizer tok = Tokenizer::from_gguf(*m.reader);
+  // As llama.cpp: the text after a user-defined token gets its own space prefix.
+  EXPECT_EQ(tok.encode("a<x>b"), (std::vector<int32_t>{1, 3, 4, 8, 3, 5}));
+  EXPECT_EQ(tok.encode("<x><x>"), (std::vector<int32_t>{1, 8, 8}));
+  EXPECT_EQ(tok.decode(tok.encode("a<x>b")), "a<x> b");
+  // "<s>" is a control piece: its text stays literal ('<', 's', '>' have no pieces here, so <unk>).
+  EXPECT_EQ(tok.encode("<s>", {.add_bos = false, .add_space_prefix = false}), (std::vector<int32_t>{0, 0, 0}));
+}
+
 TEST(TokenizerGguf, MissingScoresAndTypesAndIdsTakeLlamaCppDefaults) {
   const auto m = small_model({kAbPieces, std::nullopt, std::nullopt});
   const Tokenizer tok = Tokenizer::from_gguf(*m.reader);

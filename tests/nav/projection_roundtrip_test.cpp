@@ -82,7 +82,7 @@ TEST(NavProjection, RoundTripsForEveryType) {
     expect_round_trip(nav::Projector(info), p);
   }
   info.type = nav::ProjectorType::mgrs;
-  info.mgrs_grid = "32UMU";
+  info.mgrs_grid = "32UMV";
   expect_round_trip(nav::Projector(info), p);
   info.type = nav::ProjectorType::local;
   EXPECT_THROW((void)nav::Projector(info).forward(p), navee::Error);
@@ -133,7 +133,7 @@ TEST(NavProjection, AutowareLocalXYIsMgrs) {
   GeographicLib::UTMUPS::Forward(g.lat, g.lon, zone, northp, x, y);
   std::string code;
   GeographicLib::MGRS::Forward(zone, northp, x, y, g.lat, 0, code);
-  EXPECT_EQ(code, "54SUE");
+  EXPECT_EQ(code, "54SVE");  // Kashiwa, Japan
   nav::ProjectorInfo info;
   info.type = nav::ProjectorType::mgrs;
   info.mgrs_grid = code;

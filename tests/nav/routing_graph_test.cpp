@@ -79,7 +79,7 @@ void expect_successors_match_geometry(const nav::LaneletMap& map, const nav::Rou
 }
 
 // Independent shortest distance (Bellman-Ford over the graph's own edges, lane changes with the penalty).
-double reference_cost(const nav::RoutingGraph& g, nav::Id from, nav::Id to, double lane_change_cost) {
+std::map<nav::Id, double> reference_costs(const nav::RoutingGraph& g, nav::Id from, double lane_change_cost) {
   std::map<nav::Id, double> d;
   for (const auto& ll : g.map().lanelets)
     if (g.routable(ll.id)) d[ll.id] = std::numeric_limits<double>::infinity();
@@ -101,7 +101,11 @@ double reference_cost(const nav::RoutingGraph& g, nav::Id from, nav::Id to, doub
     }
     if (!changed) break;
   }
-  return d[to];
+  return d;
+}
+
+double reference_cost(const nav::RoutingGraph& g, nav::Id from, nav::Id to, double lane_change_cost) {
+  return reference_costs(g, from, lane_change_cost).at(to);
 }
 
 double route_cost(const nav::Route& r, double lane_change_cost) {
@@ -164,10 +168,13 @@ TEST(NavRouting, ShortestRoutesAreOptimalOnBothMaps) {
       if (g.routable(ll.id)) ids.push_back(ll.id);
     ASSERT_GT(ids.size(), 10u);
     size_t found = 0;
-    for (size_t i = 0; i < ids.size(); i += 7) {
-      for (size_t j = 3; j < ids.size(); j += 11) {
+    // Every pair on the small Autoware map, sampled starts (to every goal) on the larger example.
+    const size_t step_i = ids.size() < 80 ? 1 : 9;
+    for (size_t i = 0; i < ids.size(); i += step_i) {
+      const auto costs = reference_costs(g, ids[i], 5.0);
+      for (size_t j = 0; j < ids.size(); ++j) {
         const auto r = g.shortest_route(ids[i], ids[j]);
-        const double ref = reference_cost(g, ids[i], ids[j], 5.0);
+        const double ref = costs.at(ids[j]);
         if (!r) {
           EXPECT_FALSE(std::isfinite(ref)) << ids[i] << " -> " << ids[j];
           continue;
@@ -199,7 +206,8 @@ TEST(NavRouting, Lanelet2ExampleLaneChanges) {
       if (!n || n->opposite) continue;
       const nav::Way& line = map.way(left_side ? ll.left_bound : ll.right_bound);
       if (line.attributes.contains("lane_change")) continue;
-      if (line.subtype == "dashed") {
+      const bool painted = line.type == "line_thin" || line.type == "line_thick";
+      if (painted && line.subtype == "dashed") {
         EXPECT_TRUE(n->lane_change_allowed) << ll.id;
       }
       if (line.subtype == "solid" || line.type == "virtual" || line.type == "curbstone") {
@@ -273,4 +281,72 @@ TEST(NavRouting, RouteBetweenPoses) {
   EXPECT_EQ(r->lanelets.front(), 125);
   EXPECT_EQ(r->lanelets.back(), 10839);
   EXPECT_THROW((void)g.shortest_route(nav::Pose{0, 0, {}}, pose_on(10839, false)), navee::Error);
+}
+
+namespace {
+
+// Three parallel lanes driving +x (A at y 0..3, B at 3..6, C at 6..9) and D continuing A from x = 10
+// on its own nodes, 5 mm off. The line between A and B is dashed_solid stored +x (dashed on B's
+// side); the line between B and C is solid_dashed stored -x (so dashed on C's side).
+std::string three_lane_map(const std::string& ab_line_extra_tags) {
+  std::string nodes;
+  auto node = [&](int id, double x, double y) {
+    nodes += "<node id='" + std::to_string(id) + "'><tag k='local_x' v='" + std::to_string(x) +
+             "'/><tag k='local_y' v='" + std::to_string(y) + "'/></node>";
+  };
+  for (int row = 0; row < 4; ++row) {
+    node(10 * row + 1, 0, 3.0 * row);
+    node(10 * row + 2, 10, 3.0 * row);
+  }
+  node(51, 10.005, 0);
+  node(52, 20, 0);
+  node(53, 10.005, 3);
+  node(54, 20, 3);
+  return "<osm>" + nodes +
+         "<way id='100'><nd ref='1'/><nd ref='2'/><tag k='type' v='road_border'/></way>"
+         "<way id='101'><nd ref='11'/><nd ref='12'/><tag k='type' v='line_thin'/><tag k='subtype' v='dashed_solid'/>" +
+         ab_line_extra_tags +
+         "</way>"
+         "<way id='102'><nd ref='22'/><nd ref='21'/><tag k='type' v='line_thin'/><tag k='subtype' v='solid_dashed'/></way>"
+         "<way id='103'><nd ref='31'/><nd ref='32'/><tag k='type' v='road_border'/></way>"
+         "<way id='104'><nd ref='51'/><nd ref='52'/></way><way id='105'><nd ref='53'/><nd ref='54'/></way>"
+         "<relation id='1'><member type='way' ref='101' role='left'/><member type='way' ref='100' role='right'/>"
+         "<tag k='type' v='lanelet'/><tag k='subtype' v='road'/></relation>"
+         "<relation id='2'><member type='way' ref='102' role='left'/><member type='way' ref='101' role='right'/>"
+         "<tag k='type' v='lanelet'/><tag k='subtype' v='road'/></relation>"
+         "<relation id='3'><member type='way' ref='103' role='left'/><member type='way' ref='102' role='right'/>"
+         "<tag k='type' v='lanelet'/><tag k='subtype' v='road'/></relation>"
+         "<relation id='4'><member type='way' ref='105' role='left'/><member type='way' ref='104' role='right'/>"
+         "<tag k='type' v='lanelet'/><tag k='subtype' v='road'/></relation>"
+         "</osm>";
+}
+
+}  // namespace
+
+TEST(NavRouting, DirectionalLaneChangeMarkings) {
+  const auto map = nav::load_buffer(three_lane_map(""));
+  ASSERT_EQ(map.lanelets.size(), 4u);
+  EXPECT_TRUE(map.lanelet(2).left_inverted);  // way 102 runs -x
+  const nav::RoutingGraph g(map);
+  ASSERT_TRUE(g.left(1) && g.right(2) && g.left(2) && g.right(3));
+  EXPECT_EQ(g.left(1)->lanelet, 2);
+  EXPECT_FALSE(g.left(1)->lane_change_allowed);  // A -> B crosses the solid side
+  EXPECT_TRUE(g.right(2)->lane_change_allowed);  // B -> A crosses the dashed side
+  EXPECT_FALSE(g.left(2)->lane_change_allowed);  // B -> C: solid side
+  EXPECT_TRUE(g.right(3)->lane_change_allowed);  // C -> B: dashed side, although the line is stored reversed
+  EXPECT_FALSE(g.left(1)->opposite);
+  // D follows A within the 1 cm tolerance, on different nodes.
+  EXPECT_EQ(std::vector<nav::Id>(g.successors(1).begin(), g.successors(1).end()), std::vector<nav::Id>{4});
+  const auto r = g.shortest_route(3, 4);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->lanelets, (std::vector<nav::Id>{3, 2, 1, 4}));
+  EXPECT_EQ(r->transitions, (std::vector<nav::Transition>{nav::Transition::lane_change_right,
+                                                          nav::Transition::lane_change_right,
+                                                          nav::Transition::successor}));
+  expect_connected(g, *r);
+  EXPECT_FALSE(g.shortest_route(1, 3).has_value());
+  // Autoware's lane_change tag overrides the marking.
+  const auto tagged = nav::load_buffer(three_lane_map("<tag k='lane_change' v='no'/>"));
+  const nav::RoutingGraph g2(tagged);
+  EXPECT_FALSE(g2.right(2)->lane_change_allowed);
 }

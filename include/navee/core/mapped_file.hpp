@@ -1,6 +1,7 @@
 #pragma once
 // A read-only memory map of a whole file. Pages are read by the kernel on first touch, which is what makes
-// tensor loading lazy.
+// tensor loading lazy. Speculative read-ahead is switched off for the map (a sequential sweep through
+// block K-1 would otherwise pull in block K); users say what they will read with prefetch_pages().
 
 #include <cstddef>
 #include <filesystem>
@@ -23,5 +24,8 @@ class MappedFile {
   void* data_ = nullptr;
   size_t size_ = 0;
 };
+
+// Asks the kernel to read these mapped pages now, in large requests (MADV_WILLNEED); returns at once.
+void prefetch_pages(std::span<const std::byte> bytes);
 
 }  // namespace navee

@@ -69,6 +69,7 @@ class DecoderSession {
                                                 std::span<const int32_t> token_ids = {});
 
  private:
+  void prefetch_weights() const;
   std::vector<float> embed(std::span<const int32_t> tokens) const;
   std::vector<float> input_rows(std::span<const float> rows, int64_t n_rows) const;
   std::vector<float> forward(std::vector<float> x, int64_t n, const EvalRequest& request);

@@ -40,6 +40,7 @@ class Attributes {
  public:
   // Sets key to value, replacing an earlier value of the same key (OSM keys are unique per element).
   void set(std::string key, std::string value);
+  void reserve(size_t count) { items_.reserve(count); }
   [[nodiscard]] const std::string* find(std::string_view key) const;
   [[nodiscard]] bool contains(std::string_view key) const { return find(key) != nullptr; }
   // The value, or `fallback` when the key is absent.
@@ -190,15 +191,19 @@ class LaneletMap {
   [[nodiscard]] std::vector<Id> lanelets_referencing(Id regulatory_element_id) const;
 
   // Rebuilds the id indices and the extent; the loader calls it, and so must code that edits the vectors.
+  // Ids are unique per vector (the loader drops later duplicates with a warning).
   void reindex();
 
  private:
-  std::unordered_map<Id, size_t> node_index_;
-  std::unordered_map<Id, size_t> way_index_;
-  std::unordered_map<Id, size_t> relation_index_;
-  std::unordered_map<Id, size_t> lanelet_index_;
-  std::unordered_map<Id, size_t> area_index_;
-  std::unordered_map<Id, size_t> regulatory_element_index_;
+  // Sorted (id, position) pairs: one allocation per kind instead of one per element, which matters
+  // for maps with millions of nodes; lookups are a binary search.
+  using Index = std::vector<std::pair<Id, size_t>>;
+  Index node_index_;
+  Index way_index_;
+  Index relation_index_;
+  Index lanelet_index_;
+  Index area_index_;
+  Index regulatory_element_index_;
   std::unordered_map<Id, std::vector<Id>> lanelets_by_regulatory_element_;
 };
 

@@ -1,0 +1,34 @@
+#pragma once
+// Self-contained SVG line charts (no scripts, no external fonts): latency against exit layer, layer-wise
+// accuracy per task. Inline them in HTML reports or write them as .svg files.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace navee {
+
+struct ChartSeries {
+  std::string name;
+  std::vector<double> x, y;
+  bool dashed = false;  // e.g. the full-depth reference line
+  bool markers = true;
+  std::string color;    // empty: taken from the palette
+};
+
+struct ChartSpec {
+  std::string title;
+  std::string x_label;
+  std::string y_label;
+  int width = 720;
+  int height = 420;
+  std::optional<double> y_min, y_max;  // default: fitted to the data (with zero included for y >= 0 data)
+  bool integer_x = false;              // ticks on whole numbers (layers)
+};
+
+std::string svg_line_chart(const ChartSpec& spec, const std::vector<ChartSeries>& series);
+
+// Escapes &, <, >, " for SVG/HTML text.
+std::string xml_escape(const std::string& s);
+
+}  // namespace navee

@@ -1,0 +1,152 @@
+#include <navee/core/error.hpp>
+#include <navee/core/progress.hpp>
+#include <navee/core/svg_chart.hpp>
+#include <navee/ee/exit_latency.hpp>
+#include <navee/model/decoder_session.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+
+namespace navee {
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+std::vector<int32_t> random_prompt(int n, int64_t n_vocab, uint64_t seed) {
+  std::vector<int32_t> ids(static_cast<size_t>(n));
+  uint64_t s = seed * 0x9E3779B97F4A7C15ull + 1;
+  const int64_t lo = std::min<int64_t>(3, n_vocab - 1);  // skip <unk>, <s>, </s> where the vocabulary has them
+  for (auto& id : ids) {
+    s ^= s << 13, s ^= s >> 7, s ^= s << 17;
+    id = static_cast<int32_t>(lo + static_cast<int64_t>(s % static_cast<uint64_t>(n_vocab - lo)));
+  }
+  if (!ids.empty()) ids[0] = 1;
+  return ids;
+}
+
+struct Timing {
+  double prefill_ms, decode_ms;
+};
+
+Timing run_once(const std::shared_ptr<const LlamaModel>& model, int k, const std::vector<int32_t>& prompt, int n_decode,
+                int n_threads) {
+  using clock = std::chrono::steady_clock;
+  SessionOptions opt;
+  opt.max_depth = k;
+  opt.n_threads = n_threads;
+  opt.n_ctx = static_cast<int64_t>(prompt.size()) + n_decode + 1;
+  DecoderSession s(model, opt);
+  const auto t0 = clock::now();
+  std::vector<float> logits = s.eval_tokens(prompt);
+  const auto t1 = clock::now();
+  for (int i = 0; i < n_decode; ++i) {
+    const auto next = static_cast<int32_t>(std::max_element(logits.begin(), logits.end()) - logits.begin());
+    logits = s.eval_tokens(std::span<const int32_t>(&next, 1));
+  }
+  const auto t2 = clock::now();
+  const auto ms = [](auto d) { return std::chrono::duration<double, std::milli>(d).count(); };
+  return {ms(t1 - t0), n_decode > 0 ? ms(t2 - t1) / n_decode : 0.0};
+}
+
+}  // namespace
+
+std::vector<int> quarter_exits(int n_layer) {
+  std::vector<int> out;
+  for (int q = 1; q <= 4; ++q) {
+    const int k = std::max(1, (n_layer * q + 2) / 4);
+    if (out.empty() || out.back() != k) out.push_back(k);
+  }
+  out.back() = n_layer;
+  return out;
+}
+
+std::vector<ExitLatencyRow> measure_exit_latency(std::shared_ptr<const LlamaModel> model,
+                                                 const ExitLatencyOptions& o, Progress* progress) {
+  const int L = model->n_layer();
+  std::vector<int> exits = o.exits.empty() ? quarter_exits(L) : o.exits;
+  for (int k : exits)
+    if (k < 1 || k > L) fail("exit layer {} is out of range: the model has {} blocks (use 1 .. {})", k, L, L);
+  if (o.n_prompt < 1) fail("the prompt must have at least one token (got {})", o.n_prompt);
+  if (o.n_decode < 0 || o.repeats < 1) fail("decode count must be >= 0 and repeats >= 1");
+  const auto prompt = random_prompt(o.n_prompt, model->n_vocab(), o.seed);
+
+  // One untimed run at full depth pages every weight in, so the first exit measured is not penalised.
+  run_once(model, *std::max_element(exits.begin(), exits.end()), prompt, std::min(o.n_decode, 2), o.n_threads);
+
+  std::vector<ExitLatencyRow> rows;
+  for (int k : exits) {
+    std::vector<double> pre, dec;
+    for (int r = 0; r < o.repeats; ++r) {
+      const Timing t = run_once(model, k, prompt, o.n_decode, o.n_threads);
+      pre.push_back(t.prefill_ms);
+      dec.push_back(t.decode_ms);
+      if (progress != nullptr) progress->advance();
+    }
+    ExitLatencyRow row;
+    row.exit_layer = k;
+    row.prefill_ms = median(pre);
+    row.decode_ms = median(dec);
+    row.n_prompt = o.n_prompt;
+    row.n_decode = o.n_decode;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string format_exit_latency_table(const std::vector<ExitLatencyRow>& rows, int n_layer) {
+  const ExitLatencyRow* full = nullptr;
+  for (const auto& r : rows)
+    if (r.exit_layer == n_layer) full = &r;
+  std::string s = fmt::format("{:>6} {:>6} {:>12} {:>10} {:>12} {:>10} {:>11} {:>8}\n", "exit", "of L", "prefill ms",
+                              "tok/s", "decode ms/t", "tok/s", "total ms", "saving");
+  for (const auto& r : rows) {
+    const std::string saving =
+        full != nullptr && full->total_ms() > 0 ? fmt::format("{:.1f}%", 100.0 * (1.0 - r.total_ms() / full->total_ms()))
+                                                : "-";
+    s += fmt::format("{:>6} {:>5.0f}% {:>12.1f} {:>10.1f} {:>12.2f} {:>10.1f} {:>11.1f} {:>8}\n", r.exit_layer,
+                     100.0 * r.exit_layer / n_layer, r.prefill_ms, r.prefill_tokens_per_s(), r.decode_ms,
+                     r.decode_tokens_per_s(), r.total_ms(), saving);
+  }
+  return s;
+}
+
+std::string exit_latency_json(const std::vector<ExitLatencyRow>& rows, int n_layer) {
+  std::string s = fmt::format("{{\"n_layer\": {}, \"exits\": [", n_layer);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const auto& r = rows[i];
+    s += fmt::format(
+        "{}{{\"exit_layer\": {}, \"n_prompt\": {}, \"n_decode\": {}, \"prefill_ms\": {:.3f}, "
+        "\"prefill_tokens_per_s\": {:.2f}, \"decode_ms_per_token\": {:.3f}, \"decode_tokens_per_s\": {:.2f}, "
+        "\"total_ms\": {:.3f}}}",
+        i ? ", " : "", r.exit_layer, r.n_prompt, r.n_decode, r.prefill_ms, r.prefill_tokens_per_s(), r.decode_ms,
+        r.decode_tokens_per_s(), r.total_ms());
+  }
+  return s + "]}\n";
+}
+
+std::string exit_latency_svg(const std::vector<ExitLatencyRow>& rows, int n_layer, const std::string& title) {
+  ChartSeries pre, dec, tot;
+  pre.name = "prefill (ms)";
+  dec.name = "decode, all tokens (ms)";
+  tot.name = "total (ms)";
+  for (const auto& r : rows) {
+    for (auto* s : {&pre, &dec, &tot}) s->x.push_back(r.exit_layer);
+    pre.y.push_back(r.prefill_ms);
+    dec.y.push_back(r.decode_ms * r.n_decode);
+    tot.y.push_back(r.total_ms());
+  }
+  ChartSpec spec;
+  spec.title = title;
+  spec.x_label = fmt::format("exit layer K (of {} blocks)", n_layer);
+  spec.y_label = "latency (ms)";
+  spec.integer_x = true;
+  return svg_line_chart(spec, {tot, pre, dec});
+}
+
+}  // namespace navee

@@ -1,0 +1,65 @@
+// Route JSON files and atomic writes.
+
+#include <navee/core/error.hpp>
+#include <navee/nav/route_io.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace {
+
+using navee::nav::parse_route_json;
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_route_json(text, "r.json");
+  } catch (const navee::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RouteIo, ParsesWhatNavRouteWrites) {
+  const auto r = parse_route_json(R"({"lanelets": [113, 57, 116], "length_m": 45.0, "extra": true})", "r.json");
+  EXPECT_EQ(r.lanelets, (std::vector<int64_t>{113, 57, 116}));
+  ASSERT_TRUE(r.length_m.has_value());
+  EXPECT_DOUBLE_EQ(*r.length_m, 45.0);
+  const auto back = parse_route_json(navee::nav::route_json(r.lanelets, 45.0), "again");
+  EXPECT_EQ(back.lanelets, r.lanelets);
+  EXPECT_EQ(back.length_m, r.length_m);
+}
+
+TEST(RouteIo, ErrorsNameTheFileAndTheProblem) {
+  EXPECT_NE(error_of("{").find("r.json: invalid JSON"), std::string::npos);
+  EXPECT_NE(error_of("[1,2]").find("expected a JSON object"), std::string::npos);
+  EXPECT_NE(error_of("{}").find("missing key \"lanelets\""), std::string::npos);
+  EXPECT_NE(error_of(R"({"lanelets": 5})").find("expected an array"), std::string::npos);
+  EXPECT_NE(error_of(R"({"lanelets": []})").find("empty"), std::string::npos);
+  EXPECT_NE(error_of(R"({"lanelets": [1, "x"]})").find("\"lanelets\"[1]: expected a lanelet id"), std::string::npos);
+  EXPECT_NE(error_of(R"({"lanelets": [1, 2.5]})").find("\"lanelets\"[1]"), std::string::npos);
+  EXPECT_NE(error_of(R"({"lanelets": [1], "length_m": "far"})").find("length_m"), std::string::npos);
+  EXPECT_THROW(navee::nav::load_route_json("/nonexistent/route.json"), navee::Error);
+}
+
+TEST(RouteIo, AtomicWriteReplacesAndLeavesNoTemporary) {
+  const auto dir = std::filesystem::temp_directory_path() / ("navee_route_io_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "out.txt";
+  navee::nav::write_text_atomically(file, "first");
+  navee::nav::write_text_atomically(file, "second");
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), "second");
+  size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 1U);
+  EXPECT_THROW(navee::nav::write_text_atomically(dir / "missing" / "x.txt", "x"), navee::Error);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace

@@ -1,0 +1,55 @@
+// navee-random-llama: writes a deterministic random-weight llama GGUF of a real model's shape, for the
+// demo and benchmarks (real shapes and layouts, random numbers: latency is real, answers are not).
+
+#include <navee/core/error.hpp>
+#include <navee/model/random_llama.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <map>
+
+int main(int argc, char** argv) {
+  CLI::App app{"Write a deterministic random-weight llama GGUF of a real model's shape"};
+  std::string preset = "tinyllama", type = "q4_k_m", out;
+  uint64_t seed = 42;
+  int layers = 0;
+  app.add_option("--preset", preset, "tiny | tinyllama (TinyLlama-1.1B) | vicuna7b (Vicuna-7B / LLaVA-1.6 text)")
+      ->capture_default_str();
+  app.add_option("--type", type, "f32 f16 bf16 q8_0 q4_0 q4_k q6_k q4_k_m (Q4_K + Q6_K mix)")->capture_default_str();
+  app.add_option("--layers", layers, "override the number of blocks");
+  app.add_option("--seed", seed, "random seed")->capture_default_str();
+  app.add_option("--out,-o", out, "output .gguf")->required();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    navee::RandomLlamaSpec s;
+    if (preset == "tinyllama") {
+      s.name = "TinyLlama-1.1B-shape";
+      s.n_vocab = 32000, s.n_embd = 2048, s.n_layer = 22, s.n_head = 32, s.n_head_kv = 4, s.n_ff = 5632;
+      s.n_ctx = 2048;
+    } else if (preset == "vicuna7b") {
+      s.name = "Vicuna-7B-shape";
+      s.n_vocab = 32000, s.n_embd = 4096, s.n_layer = 32, s.n_head = 32, s.n_head_kv = 32, s.n_ff = 11008;
+      s.n_ctx = 4096;
+    } else if (preset != "tiny") {
+      navee::fail("--preset '{}': expected tiny, tinyllama or vicuna7b", preset);
+    }
+    if (layers > 0) s.n_layer = layers;
+    s.seed = seed;
+    if (type == "q4_k_m") {
+      s.type = navee::DType::Q4_K;
+      s.mix_q6k = true;
+    } else if (auto t = navee::dtype_from_name(type)) {
+      s.type = *t;
+    } else {
+      navee::fail("--type '{}': unknown weight type", type);
+    }
+    std::fprintf(stderr, "writing %s: %s\n", out.c_str(), navee::describe(s).c_str());
+    const auto bytes = navee::write_random_llama(out, s);
+    std::fprintf(stderr, "wrote %.1f MiB\n", static_cast<double>(bytes) / (1024.0 * 1024.0));
+  } catch (const navee::Error& e) {
+    std::fprintf(stderr, "navee-random-llama: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
