@@ -23,6 +23,7 @@ option(NAVEE_KERNELS_ONLY "Build only core + kernels (+ their tests)" OFF)
 
 include(cmake/NaveeWarnings.cmake)
 include(cmake/NaveeIsa.cmake)
+include(cmake/NaveeFuzz.cmake)
 
 if(NAVEE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
