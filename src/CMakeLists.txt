@@ -18,6 +18,8 @@ endfunction()
 
 navee_module(navee_core core)
 target_link_libraries(navee_core PUBLIC fmt::fmt Threads::Threads)
+# The scalar block formats are bit-exact against ggml only without fused multiply-adds.
+target_compile_options(navee_core PRIVATE -ffp-contract=off)
 
 navee_module(navee_kernels kernels)
 target_link_libraries(navee_kernels PUBLIC navee_core)
@@ -39,11 +41,17 @@ if(NOT NAVEE_KERNELS_ONLY)
   target_link_libraries(navee_nav PUBLIC navee_core PRIVATE pugixml::pugixml ${GeographicLib_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json)
   target_include_directories(navee_nav PRIVATE ${GeographicLib_INCLUDE_DIRS})
 
+  # Image files (JPEG via libjpeg-turbo, PNG via libpng) into core's ImageRGB8.
+  find_package(JPEG REQUIRED)
+  find_package(PNG REQUIRED)
+  navee_module(navee_io io)
+  target_link_libraries(navee_io PUBLIC navee_core PRIVATE JPEG::JPEG PNG::PNG)
+
   # Nav-EE: tasks, profiling, exit selection, exit latency, reports.
   navee_module(navee_ee ee)
   target_link_libraries(navee_ee PUBLIC navee_model)
 
   # Umbrella target for applications.
   add_library(navee INTERFACE)
-  target_link_libraries(navee INTERFACE navee_ee navee_model navee_nav)
+  target_link_libraries(navee INTERFACE navee_ee navee_model navee_nav navee_io)
 endif()

@@ -38,7 +38,12 @@ if(NOT NAVEE_KERNELS_ONLY)
   navee_test_area(quant LIBS navee_gguf LABELS "parser;kernels")
   navee_test_area(model LIBS navee_model)
   navee_test_area(nav LIBS navee_nav LABELS parser)
+  navee_test_area(io LIBS navee_io LABELS parser)
+  navee_test_area(vision LIBS navee_model navee_io)
   navee_test_area(cli LIBS navee)
+  if(TARGET navee_test_cli AND TARGET navee_cli)
+    add_dependencies(navee_test_cli navee_cli)  # the CLI tests run bin/navee
+  endif()
 endif()
 
 if(NAVEE_FUZZ)

@@ -62,7 +62,10 @@ std::string svg_line_chart(const ChartSpec& spec, const std::vector<ChartSeries>
   if (x1 <= x0) x1 = x0 + 1;
   if (y1 <= y0) y1 = y0 + 1;
 
-  const double left = 70, right = 170, top = 40, bottom = 55;
+  // The legend sits right of the plot; make room for its longest name (about 7 px a character at 12 px).
+  size_t longest = 0;
+  for (const auto& s : series) longest = std::max(longest, s.name.size());
+  const double left = 70, right = 60 + 7.0 * static_cast<double>(longest), top = 40, bottom = 55;
   const double pw = spec.width - left - right, ph = spec.height - top - bottom;
   const auto px = [&](double x) { return left + (x - x0) / (x1 - x0) * pw; };
   const auto py = [&](double y) { return top + ph - (y - y0) / (y1 - y0) * ph; };

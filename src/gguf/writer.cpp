@@ -109,7 +109,7 @@ void Writer::set(std::string key, Value value) {
   metadata_.emplace_back(std::move(key), std::move(value));
 }
 
-void Writer::add_tensor(std::string name, std::vector<int64_t> ne, DType type, std::span<const std::byte> data) {
+size_t Writer::checked_tensor_bytes(const std::string& name, const std::vector<int64_t>& ne, DType type) const {
   if (name.empty() || name.size() > kMaxTensorNameBytes)
     fail("gguf writer: tensor '{}': name must be 1..{} bytes, found {}", name, kMaxTensorNameBytes, name.size());
   for (const Tensor& t : tensors_)
@@ -130,10 +130,21 @@ void Writer::add_tensor(std::string name, std::vector<int64_t> ne, DType type, s
   size_t expected = 0;
   if (__builtin_mul_overflow(dtype_row_bytes(type, ne[0]), static_cast<size_t>(rows), &expected))
     fail("gguf writer: tensor '{}': {} {} does not fit in memory", name, info->name, shape_of(ne));
+  return expected;
+}
+
+void Writer::add_tensor(std::string name, std::vector<int64_t> ne, DType type, std::span<const std::byte> data) {
+  const size_t expected = checked_tensor_bytes(name, ne, type);
   if (data.size() != expected)
-    fail("gguf writer: tensor '{}': {} bytes of data, expected {} for {} {}", name, data.size(), expected, info->name,
-         shape_of(ne));
-  tensors_.push_back(Tensor{std::move(name), std::move(ne), type, {data.begin(), data.end()}});
+    fail("gguf writer: tensor '{}': {} bytes of data, expected {} for {} {}", name, data.size(), expected,
+         dtype_name(type), shape_of(ne));
+  tensors_.push_back(Tensor{std::move(name), std::move(ne), type, expected, {data.begin(), data.end()}, {}});
+}
+
+void Writer::add_tensor_source(std::string name, std::vector<int64_t> ne, DType type, TensorFill fill) {
+  if (!fill) fail("gguf writer: tensor '{}': empty fill function", name);
+  const size_t expected = checked_tensor_bytes(name, ne, type);
+  tensors_.push_back(Tensor{std::move(name), std::move(ne), type, expected, {}, std::move(fill)});
 }
 
 namespace {
@@ -157,11 +168,18 @@ void serialize(const std::vector<std::pair<std::string, Value>>& metadata, const
     for (int64_t d : t.ne) e.scalar<int64_t>(d);
     e.scalar<uint32_t>(static_cast<uint32_t>(t.type));
     e.scalar<uint64_t>(offset);
-    offset += (t.data.size() + alignment - 1) / alignment * alignment;
+    offset += (t.nbytes + alignment - 1) / alignment * alignment;
   }
   e.pad_to(alignment);
+  std::vector<std::byte> scratch;  // one source tensor at a time; reused, so peak memory is the largest
   for (const auto& t : tensors) {
-    e.put(t.data);
+    if (t.fill) {
+      scratch.assign(t.nbytes, std::byte{0});
+      t.fill(std::span<std::byte>(scratch));
+      e.put(scratch);
+    } else {
+      e.put(t.data);
+    }
     e.pad_to(alignment);
   }
 }

@@ -62,16 +62,26 @@ Isa parse_env_cap(Isa best) {
   return isa_supported(want) ? want : best;
 }
 
-// The CPU-feature table: the one global the style allows. Kernels read `g_active` on every call.
-const CpuFeatures g_features = detect();
-const Isa g_best = detect_best(g_features);
-std::atomic<Isa> g_active{parse_env_cap(g_best)};
+// The CPU-feature table: the one global the style allows. Function-local statics so that code running in
+// other files' static initialisers (benchmark registration) sees the detected values, not zeros.
+const CpuFeatures& features_table() {
+  static const CpuFeatures f = detect();
+  return f;
+}
+Isa best_table() {
+  static const Isa b = detect_best(features_table());
+  return b;
+}
+std::atomic<Isa>& active_table() {
+  static std::atomic<Isa> a{parse_env_cap(best_table())};
+  return a;
+}
 
 }  // namespace
 
-const CpuFeatures& cpu_features() { return g_features; }
-Isa best_isa() { return g_best; }
-Isa active_isa() { return g_active.load(std::memory_order_relaxed); }
+const CpuFeatures& cpu_features() { return features_table(); }
+Isa best_isa() { return best_table(); }
+Isa active_isa() { return active_table().load(std::memory_order_relaxed); }
 
 bool isa_supported(Isa isa) {
   switch (isa) {
@@ -79,13 +89,13 @@ bool isa_supported(Isa isa) {
     case Isa::Avx2:
     case Isa::Avx512:
       // AVX-512 machines run the AVX2 path too; an AVX2 machine cannot run AVX-512.
-      return g_best == Isa::Avx512 || (isa == Isa::Avx2 && g_best == Isa::Avx2);
-    case Isa::Neon: return g_best == Isa::Neon;
+      return best_isa() == Isa::Avx512 || (isa == Isa::Avx2 && best_isa() == Isa::Avx2);
+    case Isa::Neon: return best_isa() == Isa::Neon;
   }
   return false;
 }
 
-void force_isa(Isa isa) { g_active.store(isa_supported(isa) ? isa : g_best, std::memory_order_relaxed); }
+void force_isa(Isa isa) { active_table().store(isa_supported(isa) ? isa : best_isa(), std::memory_order_relaxed); }
 
 std::string_view isa_name(Isa isa) {
   switch (isa) {

@@ -1,5 +1,7 @@
 #include <navee/core/error.hpp>
+#include <navee/core/progress.hpp>
 #include <navee/core/quant.hpp>
+#include <navee/core/thread_pool.hpp>
 #include <navee/gguf/writer.hpp>
 #include <navee/model/random_llama.hpp>
 
@@ -12,11 +14,16 @@ namespace navee {
 
 namespace {
 
-// splitmix64: tiny, seedable, and the same on every platform (std:: distributions are not).
+constexpr uint64_t kGolden = 0x9E3779B97F4A7C15ull;
+
+// splitmix64: tiny, seedable, and the same on every platform (std:: distributions are not). Its state
+// advances by a constant per draw, so any position of the stream can be reached directly: rows are
+// generated in parallel and the file stays identical to a sequential pass, whatever the thread count.
 struct Rng {
   uint64_t state;
+  static Rng at(uint64_t seed, uint64_t draws_before) { return Rng{seed + draws_before * kGolden}; }
   uint64_t next() {
-    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    uint64_t z = (state += kGolden);
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     return z ^ (z >> 31);
@@ -36,23 +43,29 @@ class ModelBuilder {
   explicit ModelBuilder(const RandomLlamaSpec& spec) : spec_(spec) {}
 
   // A [rows x cols] weight with entries uniform in [-a, a], a = sqrt(3 / cols): unit-variance outputs
-  // for unit-variance inputs, so activations stay in range through many blocks.
+  // for unit-variance inputs, so activations stay in range through many blocks. The data is generated
+  // and quantized while the file is written (one tensor in memory at a time), rows spread over the pool.
   void matrix(const std::string& name, int64_t cols, int64_t rows, DType type) {
     const auto& info = dtype_info(type);
     if (cols % info.block_elems != 0)
       fail("random model '{}': tensor '{}' has {} columns, not a multiple of {}'s block of {}", spec_.name, name, cols,
            info.name, info.block_elems);
     if (!has_quantizer(type)) fail("random model '{}': no quantizer for type {}", spec_.name, info.name);
-    Rng rng{tensor_seed(spec_.seed, name)};
+    const uint64_t seed = tensor_seed(spec_.seed, name);
     const float a = std::sqrt(3.0f / static_cast<float>(cols));
     const size_t row_bytes = dtype_row_bytes(type, cols);
-    std::vector<std::byte> data(row_bytes * static_cast<size_t>(rows));
-    std::vector<float> row(static_cast<size_t>(cols));
-    for (int64_t r = 0; r < rows; ++r) {
-      for (auto& v : row) v = a * rng.symmetric();
-      quantize_row(type, row.data(), data.data() + static_cast<size_t>(r) * row_bytes, cols);
-    }
-    writer_.add_tensor(name, {cols, rows}, type, data);
+    ++n_sources_;
+    writer_.add_tensor_source(name, {cols, rows}, type, [this, seed, a, cols, rows, row_bytes, type](std::span<std::byte> dst) {
+      pool_.parallel_for(rows, 16, [&](int64_t begin, int64_t end) {
+        std::vector<float> row(static_cast<size_t>(cols));
+        for (int64_t r = begin; r < end; ++r) {
+          Rng rng = Rng::at(seed, static_cast<uint64_t>(r) * static_cast<uint64_t>(cols));
+          for (auto& v : row) v = a * rng.symmetric();
+          quantize_row(type, row.data(), dst.data() + static_cast<size_t>(r) * row_bytes, cols);
+        }
+      });
+      if (progress_ != nullptr) progress_->advance();
+    });
   }
 
   // Norm scales near 1 (as trained models have), f32.
@@ -64,10 +77,15 @@ class ModelBuilder {
   }
 
   gguf::Writer& writer() { return writer_; }
+  int64_t n_sources() const { return n_sources_; }
+  void set_progress(Progress* p) { progress_ = p; }
 
  private:
   const RandomLlamaSpec& spec_;
   gguf::Writer writer_;
+  ThreadPool pool_{0};  // every core: generation is a one-off cost that the user waits for
+  Progress* progress_ = nullptr;
+  int64_t n_sources_ = 0;
 };
 
 }  // namespace
@@ -115,7 +133,10 @@ uint64_t write_random_llama(const std::filesystem::path& path, const RandomLlama
     b.matrix(p + "ffn_up.weight", s.n_embd, s.n_ff, s.type);
     b.matrix(p + "ffn_down.weight", s.n_ff, s.n_embd, sensitive);
   }
+  Progress progress(fmt::format("writing {}", path.filename().string()), b.n_sources(), "tensors");
+  b.set_progress(&progress);
   w.write(path);
+  progress.finish();
   return std::filesystem::file_size(path);
 }
 

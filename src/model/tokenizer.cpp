@@ -16,7 +16,7 @@ constexpr std::string_view kSpaceMark = "\xE2\x96\x81";  // U+2581, SentencePiec
 // SentencePiece escapes only the ASCII space; tabs and newlines stay themselves (and become byte tokens).
 std::string escape_spaces(std::string_view text, bool add_space_prefix) {
   std::string out;
-  out.reserve(text.size() + 3 * (add_space_prefix ? 1 : 0) + 8);
+  out.reserve(text.size() + 16);  // each space grows by two bytes; most texts have few
   if (add_space_prefix) out += kSpaceMark;
   for (const char c : text) {
     if (c == ' ') {

@@ -87,7 +87,11 @@ std::vector<Point2> centerline(std::span<const Point2> left, std::span<const Poi
   constexpr double kResolution = 1.0;
   constexpr size_t kMaxPoints = 4096;
   const double longest = std::max(polyline_length(left), polyline_length(right));
-  size_t count = std::max({left.size(), right.size(), static_cast<size_t>(std::ceil(longest / kResolution)) + 1});
+  // Clamp in floating point first: absurd coordinates in a hostile map must not overflow the cast.
+  const double by_length = std::isfinite(longest) ? std::min(std::ceil(longest / kResolution) + 1.0,
+                                                             static_cast<double>(kMaxPoints))
+                                                  : 2.0;
+  size_t count = std::max({left.size(), right.size(), static_cast<size_t>(by_length)});
   count = std::min(count, kMaxPoints);
   const auto l = resample(left, count);
   const auto r = resample(right, count);

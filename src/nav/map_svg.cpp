@@ -214,9 +214,18 @@ std::string render_map_svg(const LaneletMap& map, const RouteLookahead& lookahea
   // The route's events.
   svg += R"(<g id="events">)";
   svg += "\n";
+  std::vector<Point2> placed;  // markers of events at one place (a stop line at a junction's start) side by side
   for (const RouteEvent& e : lookahead.events()) {
     if (e.kind == EventKind::end_of_route) continue;  // the trajectory's end marker sits there
-    draw_marker(svg, f.px(e.x), f.py(e.y), marker_of(e.kind));
+    const Point2 at{f.px(e.x), f.py(e.y)};
+    const auto stacked = std::count_if(placed.begin(), placed.end(), [&](Point2 q) { return distance(q, at) < 10.0; });
+    placed.push_back(at);
+    const double shift = 17.0 * static_cast<double>(stacked);
+    if (shift > 0.0) {
+      svg += fmt::format(R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="#555" stroke-width="1"/>)", at.x, at.y,
+                         at.x + shift, at.y - shift);
+    }
+    draw_marker(svg, at.x + shift, at.y - shift, marker_of(e.kind));
   }
   svg += "</g>\n";
 

@@ -206,8 +206,11 @@ void drop_duplicates(std::vector<T>& items, const char* kind, LaneletMap& map) {
   }
   if (!any) return;
   size_t kept = 0;
-  for (size_t i = 0; i < items.size(); ++i)
-    if (!drop[i]) items[kept++] = std::move(items[i]);
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (drop[i]) continue;
+    if (kept != i) items[kept] = std::move(items[i]);  // never self-move: it would empty the element
+    ++kept;
+  }
   items.resize(kept);
 }
 

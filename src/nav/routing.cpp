@@ -44,11 +44,19 @@ struct Cell {
   bool operator==(const Cell&) const = default;
 };
 struct CellHash {
-  size_t operator()(const Cell& c) const { return std::hash<int64_t>()(c.x * 73856093LL ^ c.y * 19349663LL); }
+  size_t operator()(const Cell& c) const {
+    // Unsigned arithmetic: wrap-around is defined, signed overflow is not.
+    return static_cast<size_t>(static_cast<uint64_t>(c.x) * 73856093ULL ^ static_cast<uint64_t>(c.y) * 19349663ULL);
+  }
 };
 constexpr double kCellSize = 1.0;
 Cell cell_of(Point2 p) {
-  return {static_cast<int64_t>(std::floor(p.x / kCellSize)), static_cast<int64_t>(std::floor(p.y / kCellSize))};
+  // Clamped so that hostile coordinates (1e300, NaN) cannot overflow the cast; real maps are far inside.
+  auto cell = [](double v) {
+    const double c = std::floor(v / kCellSize);
+    return static_cast<int64_t>(std::isfinite(c) ? std::clamp(c, -1e15, 1e15) : 0.0);
+  };
+  return {cell(p.x), cell(p.y)};
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // `navee tokenize` and `navee info` run as a user runs them: the built binary, through a shell.
 
+#include "support/run_command.hpp"
 #include "support/shared_data.hpp"
 
 #include <gtest/gtest.h>
@@ -20,44 +21,11 @@ constexpr const char* kQ4KModel = "fixtures/models/tiny-llama-q4_k_m.gguf";
 constexpr const char* kMmproj = "fixtures/models/tiny-llava16-mmproj-f16.gguf";
 constexpr const char* kCases = "golden/tokenizer/llama2-spm-cases.json";
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string out;  // stdout and stderr together
-};
-
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (const char c : s) {
-    if (c == '\'') {
-      q += "'\\''";
-    } else {
-      q += c;
-    }
-  }
-  return q + "'";
-}
-
-std::filesystem::path navee_binary() { return std::filesystem::path(NAVEE_BINARY_DIR) / "bin" / "navee"; }
+using navee::test::CommandResult;
+using navee::test::navee_binary;
 
 CommandResult navee(const std::vector<std::string>& args, bool with_stderr = true) {
-  std::string command = shell_quote(navee_binary().string());
-  for (const auto& a : args) {
-    command += ' ';
-    command += shell_quote(a);
-  }
-  command += with_stderr ? " 2>&1" : " 2>/dev/null";
-  CommandResult run;
-  std::FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    ADD_FAILURE() << "popen failed for " << command;
-    return run;
-  }
-  char buffer[4096];
-  size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) run.out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
+  return navee::test::run_navee(args, with_stderr ? navee::test::Stderr::Merge : navee::test::Stderr::Drop);
 }
 
 std::string ids_line(const std::vector<int32_t>& ids) {

@@ -6,6 +6,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <unistd.h>
@@ -246,6 +248,76 @@ TEST(GgufWriter, RefusesBadTensorsAndMixedArrays) {
   } catch (const navee::Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("metadata key 'mixed': array item 1 has type i32"));
   }
+}
+
+// Streamed tensors: the bytes a fill function writes land exactly where copied bytes would, the fill
+// sees the tensor's full size, and it runs during each write, not when the tensor is added.
+TEST(GgufWriter, StreamedTensorsGiveTheSameImageAsCopiedOnes) {
+  const std::vector<float> first = {1, 2, 3, 4, 5, 6};
+  std::vector<std::byte> quant(2 * 34);
+  for (size_t i = 0; i < quant.size(); ++i) quant[i] = static_cast<std::byte>(i * 7 + 1);
+  Writer copied;
+  copied.set_u32("general.alignment", 64);
+  copied.add_tensor("first", {3, 2}, DType::F32, as_bytes(first));
+  copied.add_tensor("quant", {32, 2}, DType::Q8_0, quant);
+  copied.add_tensor("last", {1}, DType::F32, as_bytes(std::vector<float>{9}));
+
+  int calls = 0;
+  std::vector<size_t> sizes;
+  Writer streamed;
+  streamed.set_u32("general.alignment", 64);
+  streamed.add_tensor_source("first", {3, 2}, DType::F32, [&](std::span<std::byte> dst) {
+    ++calls;
+    sizes.push_back(dst.size());
+    for (std::byte b : dst) EXPECT_EQ(b, std::byte{0});  // handed over zeroed
+    std::memcpy(dst.data(), first.data(), 24);
+  });
+  streamed.add_tensor_source("quant", {32, 2}, DType::Q8_0, [&](std::span<std::byte> dst) {
+    ++calls;
+    sizes.push_back(dst.size());
+    std::copy(quant.begin(), quant.end(), dst.begin());
+  });
+  streamed.add_tensor("last", {1}, DType::F32, as_bytes(std::vector<float>{9}));
+  EXPECT_EQ(calls, 0);
+  EXPECT_EQ(streamed.to_bytes(), copied.to_bytes());
+  EXPECT_EQ(calls, 2);
+  EXPECT_EQ(sizes, (std::vector<size_t>{24, 68}));
+
+  const auto dir = std::filesystem::temp_directory_path() / ("navee_gguf_stream_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  streamed.write(dir / "s.gguf");
+  EXPECT_EQ(calls, 4);
+  const auto r = Reader::open(dir / "s.gguf");
+  const auto q = r->tensor_data(r->require_tensor("quant"));
+  EXPECT_TRUE(std::equal(q.begin(), q.end(), quant.begin(), quant.end()));
+  EXPECT_EQ(r->require_tensor("first").offset % 64, 0u);
+  EXPECT_EQ(r->file_size(), copied.to_bytes().size());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(GgufWriter, AFailingFillAbortsTheWriteAndLeavesNoFile) {
+  const auto dir = std::filesystem::temp_directory_path() / ("navee_gguf_fill_fail_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  Writer w;
+  w.add_tensor_source("w", {8}, DType::F32, [](std::span<std::byte>) { navee::fail("generator ran out of luck"); });
+  try {
+    w.write(dir / "x.gguf");
+    ADD_FAILURE() << "a throwing fill did not fail the write";
+  } catch (const navee::Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("generator ran out of luck"));
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir));  // neither the file nor its temporary
+  std::filesystem::remove_all(dir);
+}
+
+TEST(GgufWriter, StreamedTensorsAreCheckedWhenAdded) {
+  Writer w;
+  const auto noop = [](std::span<std::byte>) {};
+  EXPECT_THROW(w.add_tensor_source("q", {16, 2}, DType::Q8_0, noop), navee::Error);  // 16 is not a multiple of 32
+  EXPECT_THROW(w.add_tensor_source("neg", {4, -1}, DType::F32, noop), navee::Error);
+  EXPECT_THROW(w.add_tensor_source("empty", {4}, DType::F32, Writer::TensorFill{}), navee::Error);
+  w.add_tensor_source("ok", {4}, DType::F32, noop);
+  EXPECT_THROW(w.add_tensor("ok", {4}, DType::F32, as_bytes(std::vector<float>(4))), navee::Error);
 }
 
 TEST(GgufWriter, RefusesBadAlignment) {

@@ -372,3 +372,28 @@ TEST(NavOsmLoaderMalformed, BadAttributesWarnNeverCrash) {
   EXPECT_TRUE(has_warning(map, "area", 109, "ring"));  // an open line is no area
   EXPECT_EQ(map.node(1).x, 0.0);                        // the first definition wins
 }
+
+TEST(NavOsmLoaderMalformed, DuplicateIdsKeepFirstDefinitionIntact) {
+  // Found by the fuzzer: dropping a duplicate must leave every kept element whole.
+  const std::string ways = R"(<way id="10"><nd ref="1"/><nd ref="2"/><nd ref="3"/></way>)";
+  const auto map = nav::load_buffer(small_map("", ways, std::string(kGoodLanelet) + kGoodLanelet));
+  EXPECT_TRUE(has_warning(map, "way", 10, "duplicate"));
+  EXPECT_TRUE(has_warning(map, "relation", 100, "duplicate"));
+  EXPECT_EQ(map.way(10).nodes, (std::vector<nav::Id>{3, 4}));
+  EXPECT_EQ(map.way(10).type, "line_thin");
+  EXPECT_EQ(map.way(11).nodes, (std::vector<nav::Id>{1, 2}));
+  EXPECT_EQ(map.node(1).attributes.get("local_x"), "0");
+  ASSERT_EQ(map.lanelets.size(), 1u);
+  EXPECT_NEAR(map.lanelets[0].length, 10.0, 1e-9);
+}
+
+TEST(NavOsmLoaderMalformed, AbsurdCoordinatesDoNotOverflow) {
+  // Found by the fuzzer: a bound 1e300 m long must not overflow the centerline's point count.
+  const std::string nodes = R"(<node id="7"><tag k="local_x" v="1e300"/><tag k="local_y" v="-1e300"/></node>)";
+  const std::string ways = R"(<way id="12"><nd ref="1"/><nd ref="7"/></way>)";
+  const auto map = nav::load_buffer(small_map(nodes, ways,
+      R"(<relation id="100"><member type="way" ref="10" role="left"/><member type="way" ref="12" role="right"/>
+         <tag k="type" v="lanelet"/></relation>)"));
+  ASSERT_EQ(map.lanelets.size(), 1u);
+  EXPECT_LE(map.lanelets[0].centerline.size(), 4096u);
+}

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 #include "support/shared_data.hpp"
 
@@ -87,7 +88,9 @@ TEST(ReplaySampleMap, TimelineFollowsTheRouteEvents) {
   size_t next = 0;
   for (const ContextSegment& s : r.segments) {
     EXPECT_EQ(s.first_sample, next);
-    for (size_t i = s.first_sample; i <= s.last_sample; ++i) EXPECT_EQ(r.samples[i].context, s.context);
+    for (size_t i = s.first_sample; i <= s.last_sample; ++i) {
+      EXPECT_EQ(r.samples[i].context, s.context);
+    }
     next = s.last_sample + 1;
   }
   EXPECT_EQ(next, r.samples.size());
@@ -97,7 +100,9 @@ TEST(ReplaySampleMap, TimelineFollowsTheRouteEvents) {
   ASSERT_GE(r.passed.size(), 4U);
   std::vector<Id> lights;
   for (size_t k = 0; k < r.passed.size(); ++k) {
-    if (k > 0) EXPECT_GE(r.passed[k].t_s, r.passed[k - 1].t_s);
+    if (k > 0) {
+      EXPECT_GE(r.passed[k].t_s, r.passed[k - 1].t_s);
+    }
     if (r.passed[k].event.kind == EventKind::traffic_light) lights.push_back(r.passed[k].event.element_id);
   }
   EXPECT_EQ(lights, (std::vector<Id>{1018, 1026}));
@@ -166,7 +171,9 @@ TEST(ReplaySampleMap, TimelineJsonAndSvg) {
   EXPECT_TRUE(group("legend"));
   EXPECT_TRUE(group("scale_bar"));
   EXPECT_TRUE(group("north"));
-  for (const ContextRule& rule : rules.contexts) EXPECT_NE(svg.find(">" + rule.name + "<"), std::string::npos);
+  for (const ContextRule& rule : rules.contexts) {
+    EXPECT_NE(svg.find(">" + rule.name + "<"), std::string::npos);
+  }
   // North up: the first light's stop line is north (map +y) of the drive's start, so it is drawn higher.
   const Point2 start = la.point_at_arc(0.5);
   const RouteEvent& light = *std::find_if(la.events().begin(), la.events().end(),

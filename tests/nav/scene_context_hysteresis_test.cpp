@@ -65,7 +65,7 @@ TEST(SceneContextHysteresis, OscillationAroundEnterDistanceDoesNotFlicker) {
   const std::vector<RouteEvent> events{event_at(EventKind::traffic_light, 100.0, 7)};
   double t = 0.0;
   for (double arc : oscillating_arcs()) tracker.update(t += 0.1, arc, 0.0, events);
-  // Start (open_road, 48.5 m before the enter distance... first pose is 51.5 m away) then one entry.
+  // The first pose is 51.5 m before the light (open_road), the second 48.5 m (entry); then no change.
   ASSERT_EQ(tracker.timeline().size(), 2U);
   EXPECT_EQ(tracker.timeline()[0].to, "open_road");
   EXPECT_EQ(tracker.timeline()[1].to, "traffic_light_zone");

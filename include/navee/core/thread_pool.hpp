@@ -2,6 +2,9 @@
 // A fixed pool of worker threads for data-parallel loops. The calling thread takes part, so a pool of
 // size 1 runs everything inline. Workers spin briefly before sleeping because decode issues thousands of
 // small loops per second and a sleep/wake per loop would dominate.
+// Each index of a loop runs exactly once, but not necessarily on its own thread: work not yet claimed
+// by a worker is run by the caller (so an oversubscribed machine does not stall). One outside thread at a
+// time may call run(); a nested call from inside a job runs inline.
 
 #include <atomic>
 #include <condition_variable>
@@ -23,7 +26,7 @@ class ThreadPool {
 
   int size() const { return n_threads_; }
 
-  // Calls fn(thread_index) once on each of the size() threads and returns when all have finished.
+  // Calls fn(i) once for each i in 0 .. size()-1 and returns when all have finished.
   // Exceptions thrown by fn are rethrown here (the first one).
   void run(const std::function<void(int thread_index)>& fn);
 

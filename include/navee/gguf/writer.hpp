@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -26,6 +27,13 @@ class Writer {
   // ne in ggml order. `data` must hold dtype_row_bytes(type, ne[0]) * rows bytes; it is copied.
   void add_tensor(std::string name, std::vector<int64_t> ne, DType type, std::span<const std::byte> data);
 
+  // A tensor whose bytes are produced while writing: `fill` receives the tensor's whole data
+  // (dtype_row_bytes(type, ne[0]) * rows bytes, zeroed) once per write()/to_bytes(), so a multi-gigabyte
+  // model is never held in memory, only its largest tensor. Called in insertion order on the writing
+  // thread; an exception from it aborts the write (write() then leaves no file).
+  using TensorFill = std::function<void(std::span<std::byte> dst)>;
+  void add_tensor_source(std::string name, std::vector<int64_t> ne, DType type, TensorFill fill);
+
   // Writes to `path` atomically (temporary file + rename), so a failure never leaves a partial file.
   // Alignment comes from general.alignment when set, else 32.
   void write(const std::filesystem::path& path) const;
@@ -36,8 +44,12 @@ class Writer {
     std::string name;
     std::vector<int64_t> ne;
     DType type;
-    std::vector<std::byte> data;
+    size_t nbytes = 0;
+    std::vector<std::byte> data;  // used when `fill` is empty
+    TensorFill fill;
   };
+  // Validates name, shape and type; returns the data size the tensor must have.
+  size_t checked_tensor_bytes(const std::string& name, const std::vector<int64_t>& ne, DType type) const;
   std::vector<std::pair<std::string, Value>> metadata_;
   std::vector<Tensor> tensors_;
 };
