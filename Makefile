@@ -27,12 +27,13 @@ test-unit: build
 
 # One clang build serves two checks: the parser and kernel tests under AddressSanitizer +
 # UndefinedBehaviorSanitizer, and a short libFuzzer run of every fuzz target (same instrumentation).
-SANITIZE_TARGETS := navee_test_core navee_test_kernels navee_test_gguf navee_test_quant navee_test_nav navee_fuzz_all
+SANITIZE_TARGETS := navee_tests_parser_kernels navee_fuzz_all
+SANITIZE_AREAS := ^(core|kernels|gguf|quant|nav|io)$$
 test-sanitize:
 	CC=clang CXX=clang++ cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNAVEE_WERROR=ON \
 	  -DNAVEE_FUZZ=ON -DNAVEE_BUILD_APPS=OFF -DNAVEE_BUILD_BENCH=OFF >/dev/null
 	cmake --build build-sanitize -j $(JOBS) --target $(SANITIZE_TARGETS)
-	cd build-sanitize && NAVEE_SHARED_DIR=$(SHARED) ctest --output-on-failure -j $(JOBS) -L "parser|kernels" --timeout 1800
+	cd build-sanitize && NAVEE_SHARED_DIR=$(SHARED) ctest --output-on-failure -j $(JOBS) -L "$(SANITIZE_AREAS)" --timeout 1800
 	scripts/run-fuzzers build-sanitize $(SHARED)
 
 # NEON kernels: cross-compiled with g++-aarch64-linux-gnu, run under qemu-aarch64.

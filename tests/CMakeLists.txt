@@ -13,6 +13,9 @@ include(GoogleTest)
 
 set(NAVEE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Fixtures and golden data (../shared)")
 
+# Every test executable of a parser or kernel area: what the sanitizer build runs.
+add_custom_target(navee_tests_parser_kernels)
+
 function(navee_test_area area)
   cmake_parse_arguments(ARG "" "" "LIBS;LABELS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
@@ -27,7 +30,11 @@ function(navee_test_area area)
                                                NAVEE_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   navee_warnings(${target})
-  gtest_discover_tests(${target} PROPERTIES LABELS "${area};${ARG_LABELS}" DISCOVERY_TIMEOUT 120)
+  # One label per test, the area's name (a list here would be split into separate properties).
+  gtest_discover_tests(${target} PROPERTIES LABELS ${area} DISCOVERY_TIMEOUT 120)
+  if("parser" IN_LIST ARG_LABELS OR "kernels" IN_LIST ARG_LABELS)
+    add_dependencies(navee_tests_parser_kernels ${target})
+  endif()
 endfunction()
 
 navee_test_area(core LIBS navee_core LABELS "parser;kernels")

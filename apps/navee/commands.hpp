@@ -14,6 +14,11 @@ void register_generate(CLI::App& app);
 void register_quantize(CLI::App& app);
 void register_bench_exits(CLI::App& app);
 
+// LLaVA vision
+void register_embed_image(CLI::App& app);
+void register_mm_logits(CLI::App& app);
+void register_run(CLI::App& app);
+
 // Navigation context (Lanelet2)
 void register_nav(CLI::App& app);
 

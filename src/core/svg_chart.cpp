@@ -30,7 +30,7 @@ std::string tick_label(double v, double step) {
 
 }  // namespace
 
-std::string xml_escape(const std::string& s) {
+std::string xml_escape(std::string_view s) {
   std::string out;
   out.reserve(s.size());
   for (char c : s) {

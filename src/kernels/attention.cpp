@@ -33,7 +33,7 @@ void check_shape(const AttentionShape& s) {
          s.head_dim);
   if (s.n_heads % s.n_kv_heads != 0)
     fail("attention: n_heads {} is not a multiple of n_kv_heads {}", s.n_heads, s.n_kv_heads);
-  if (s.n_kv < s.pos0 + s.n_q)
+  if (s.causal && s.n_kv < s.pos0 + s.n_q)
     fail("attention: the cache holds {} positions but queries reach position {}", s.n_kv, s.pos0 + s.n_q - 1);
 }
 
@@ -61,18 +61,21 @@ void attention(const float* q, const float* k, const float* v, float* out, const
       const int64_t h = item / n_blocks;
       const int64_t q_begin = (item % n_blocks) * kQueryBlock;
       const int64_t q_end = std::min(s.n_q, q_begin + kQueryBlock);
-      const int64_t width = s.pos0 + q_end;  // positions visible to the block's last query
+      // Positions visible to the block's last query (to every query when not causal).
+      const int64_t width = s.causal ? s.pos0 + q_end : s.n_kv;
       const auto needed = static_cast<size_t>(block_rows * width);
       if (scores.size() < needed) scores.resize(needed);
       const int64_t kv_head = h / group;
       const float* k_head = k + kv_head * hd;
       const float* v_head = v + kv_head * hd;
-      // Query i sees cache positions 0 .. pos0 + i (causal).
-      auto visible = [&](int64_t i) { return s.pos0 + i + 1; };
+      // Query i sees cache positions 0 .. pos0 + i (causal), or all of them.
+      auto visible = [&](int64_t i) { return s.causal ? s.pos0 + i + 1 : s.n_kv; };
+      // The first query of the block that sees position j0.
+      auto first_seeing = [&](int64_t j0) { return s.causal ? std::max(q_begin, j0 - s.pos0) : q_begin; };
       auto row = [&](int64_t i) { return scores.data() + (i - q_begin) * width; };
 
       for (int64_t j0 = 0; j0 < width; j0 += tile) {
-        for (int64_t i = std::max(q_begin, j0 - s.pos0); i < q_end; ++i) {  // queries that see j0
+        for (int64_t i = first_seeing(j0); i < q_end; ++i) {  // queries that see j0
           const int64_t n = std::min(tile, visible(i) - j0);
           ops.scores(q + i * q_stride + h * hd, k_head + j0 * kv_stride, kv_stride, n, s.head_dim, s.scale,
                      row(i) + j0);
@@ -83,7 +86,7 @@ void attention(const float* q, const float* k, const float* v, float* out, const
         std::fill_n(out + i * q_stride + h * hd, hd, 0.0f);
       }
       for (int64_t j0 = 0; j0 < width; j0 += tile) {
-        for (int64_t i = std::max(q_begin, j0 - s.pos0); i < q_end; ++i) {
+        for (int64_t i = first_seeing(j0); i < q_end; ++i) {
           const int64_t n = std::min(tile, visible(i) - j0);
           ops.weighted_sum(row(i) + j0, v_head + j0 * kv_stride, kv_stride, n, s.head_dim,
                            out + i * q_stride + h * hd);

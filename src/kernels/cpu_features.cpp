@@ -1,9 +1,14 @@
 #include <navee/kernels/cpu_features.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <atomic>
 #include <cstdlib>
 #include <string>
+
+#if defined(__x86_64__)
+#include <cpuid.h>
+#endif
 
 #if defined(__aarch64__)
 #include <sys/auxv.h>
@@ -19,17 +24,34 @@ namespace {
 CpuFeatures detect() {
   CpuFeatures f;
 #if defined(__x86_64__)
-  // __builtin_cpu_supports also checks that the OS saves the wider registers (XGETBV).
-  __builtin_cpu_init();
-  f.avx2 = __builtin_cpu_supports("avx2");
-  f.fma = __builtin_cpu_supports("fma");
-  f.f16c = __builtin_cpu_supports("f16c");
-  f.avx512f = __builtin_cpu_supports("avx512f");
-  f.avx512bw = __builtin_cpu_supports("avx512bw");
-  f.avx512vl = __builtin_cpu_supports("avx512vl");
-  f.avx512dq = __builtin_cpu_supports("avx512dq");
-  f.avx512vnni = __builtin_cpu_supports("avx512vnni");
-  f.avx512bf16 = __builtin_cpu_supports("avx512bf16");
+  // CPUID directly (GCC's and clang's __builtin_cpu_supports know different feature names), and XGETBV
+  // to check that the OS saves the AVX and AVX-512 register state.
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (__get_cpuid(1, &a, &b, &c, &d) == 0) return f;
+  const bool osxsave = (c >> 27) & 1;
+  const bool fma = (c >> 12) & 1, avx = (c >> 28) & 1, f16c = (c >> 29) & 1;
+  uint64_t xcr0 = 0;
+  if (osxsave) {
+    uint32_t lo = 0, hi = 0;
+    __asm__ volatile("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+    xcr0 = (uint64_t{hi} << 32) | lo;
+  }
+  const bool os_avx = (xcr0 & 0x6) == 0x6;
+  const bool os_avx512 = os_avx && (xcr0 & 0xE0) == 0xE0;
+  unsigned b7 = 0, c7 = 0, a71 = 0;
+  if (__get_cpuid_count(7, 0, &a, &b7, &c7, &d) != 0 && a >= 1) {
+    unsigned b71 = 0, c71 = 0, d71 = 0;
+    __get_cpuid_count(7, 1, &a71, &b71, &c71, &d71);
+  }
+  f.fma = os_avx && fma;
+  f.f16c = os_avx && avx && f16c;
+  f.avx2 = os_avx && avx && ((b7 >> 5) & 1);
+  f.avx512f = os_avx512 && ((b7 >> 16) & 1);
+  f.avx512dq = os_avx512 && ((b7 >> 17) & 1);
+  f.avx512bw = os_avx512 && ((b7 >> 30) & 1);
+  f.avx512vl = os_avx512 && ((b7 >> 31) & 1);
+  f.avx512vnni = os_avx512 && ((c7 >> 11) & 1);
+  f.avx512bf16 = os_avx512 && ((a71 >> 5) & 1);
 #elif defined(__aarch64__)
   f.neon = true;  // mandatory on ARMv8-A
   f.dotprod = (getauxval(AT_HWCAP) & HWCAP_ASIMDDP) != 0;

@@ -5,8 +5,10 @@
 
 // GCC 12's AVX-512 headers initialise their "undefined" vectors from themselves (`__m512 __Y = __Y;`),
 // which -W(maybe-)uninitialized reports at every inlined use (GCC PR 105593); the values are never read.
+#if defined(__GNUC__) && !defined(__clang__)  // GCC 12 only: false positives in its AVX-512 headers
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
 #include <immintrin.h>
 
 #include <cmath>

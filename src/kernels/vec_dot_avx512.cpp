@@ -3,7 +3,9 @@
 // without a kernel here or in vec_dot_x86.hpp keep the scalar one.
 
 // GCC 12 reports its own _mm512_undefined_* placeholders as maybe-uninitialized under -O3.
+#if defined(__GNUC__) && !defined(__clang__)  // GCC 12 only: false positives in its AVX-512 headers
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 
 #include "vec_dot_x86.hpp"
 

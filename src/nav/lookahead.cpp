@@ -11,7 +11,7 @@
 namespace navee::nav {
 
 RouteLookahead::RouteLookahead(const LaneletMap& map, std::vector<Id> route_lanelets, LookaheadOptions options)
-    : map_(&map), lanelets_(std::move(route_lanelets)), options_(options) {
+    : lanelets_(std::move(route_lanelets)), options_(options) {
   if (lanelets_.empty()) fail("{}: the route has no lanelets", map.source);
   starts_.push_back(0.0);
   for (const Id id : lanelets_) {

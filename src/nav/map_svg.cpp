@@ -2,6 +2,7 @@
 // text is never mirrored and stroke widths stay in pixels whatever the map's size.
 
 #include <navee/nav/geometry.hpp>
+#include <navee/core/svg_chart.hpp>
 #include <navee/nav/map_svg.hpp>
 
 #include <fmt/format.h>
@@ -16,20 +17,6 @@ namespace {
 
 constexpr const char* kDefaultColour = "#5d6d7e";
 constexpr const char* kPalette[] = {"#e74c3c", "#f39c12", "#8e44ad", "#16a085", "#2980b9", "#d35400", "#27ae60"};
-
-std::string xml_escape(std::string_view s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 // Map metres -> pixels, north up.
 struct Frame {

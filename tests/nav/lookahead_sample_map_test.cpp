@@ -12,22 +12,16 @@
 #include <numbers>
 #include <set>
 
+#include "sample_route.hpp"
 #include "support/shared_data.hpp"
 
 namespace {
 
 using namespace navee::nav;
 
-constexpr const char* kMap = "fixtures/maps/autoware_sample_map.osm";
-
-// Found by inspecting the map: 113 -> 57 (left turn under traffic light 1018, past crosswalks) -> ... ->
-// 18 (left turn under traffic light 1026) -> 10848 (10 km/h zone). Each pair is a successor pair.
-const std::vector<Id> kRoute{113, 57, 116, 9183, 9494, 9463, 9107, 18, 10848};
-
-const LaneletMap& sample_map() {
-  static const LaneletMap map = load_file(navee::test::shared_path(kMap));
-  return map;
-}
+using test_data::kMap;
+using test_data::kRoute;
+using test_data::sample_map;
 
 std::vector<RouteEvent> of_kind(std::span<const RouteEvent> events, EventKind kind) {
   std::vector<RouteEvent> out;

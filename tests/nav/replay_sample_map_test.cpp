@@ -17,19 +17,16 @@
 #include <set>
 #include <sstream>
 
+#include "sample_route.hpp"
 #include "support/shared_data.hpp"
 
 namespace {
 
 using namespace navee::nav;
 
-constexpr const char* kMap = "fixtures/maps/autoware_sample_map.osm";
-const std::vector<Id> kRoute{113, 57, 116, 9183, 9494, 9463, 9107, 18, 10848};
-
-const LaneletMap& sample_map() {
-  static const LaneletMap map = load_file(navee::test::shared_path(kMap));
-  return map;
-}
+using test_data::kMap;
+using test_data::kRoute;
+using test_data::sample_map;
 
 // 5 Hz along the centerline at 6 m/s, with the speed column left out (derived from positions).
 std::vector<TrajectoryPoint> drive(const RouteLookahead& la) {

@@ -86,7 +86,10 @@ std::map<nav::Id, double> reference_costs(const nav::RoutingGraph& g, nav::Id fr
   d[from] = g.map().lanelet(from).length;
   for (size_t round = 0; round < d.size(); ++round) {
     bool changed = false;
-    for (auto& [id, cost] : d) {
+    for (const auto& entry : d) {
+      // Copies, not structured bindings: lambdas cannot capture those before C++20 in clang 14.
+      const nav::Id id = entry.first;
+      const double cost = entry.second;
       if (!std::isfinite(cost)) continue;
       auto relax = [&](nav::Id next, double extra) {
         const double c = cost + g.map().lanelet(next).length + extra;

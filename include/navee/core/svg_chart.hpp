@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace navee {
@@ -29,6 +30,6 @@ struct ChartSpec {
 std::string svg_line_chart(const ChartSpec& spec, const std::vector<ChartSeries>& series);
 
 // Escapes &, <, >, " for SVG/HTML text.
-std::string xml_escape(const std::string& s);
+std::string xml_escape(std::string_view s);
 
 }  // namespace navee

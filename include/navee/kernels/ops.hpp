@@ -40,7 +40,8 @@ void add(const float* a, const float* b, int64_t n, float* out);
 // q:   [n_q][n_heads][head_dim], the new tokens at positions pos0 .. pos0 + n_q - 1
 // k,v: [n_kv][n_kv_heads][head_dim] cache rows for positions 0 .. n_kv - 1 (n_kv >= pos0 + n_q)
 // out: [n_q][n_heads][head_dim]
-// Query i attends to cache positions 0 .. pos0 + i. Head h reads KV head h / (n_heads / n_kv_heads).
+// Query i attends to cache positions 0 .. pos0 + i (every position 0 .. n_kv - 1 when causal is false,
+// as in a ViT encoder). Head h reads KV head h / (n_heads / n_kv_heads).
 struct AttentionShape {
   int64_t n_q = 0;
   int64_t pos0 = 0;
@@ -49,6 +50,7 @@ struct AttentionShape {
   int n_kv_heads = 0;
   int head_dim = 0;
   float scale = 0.0f;  // usually 1/sqrt(head_dim)
+  bool causal = true;  // false: full attention over all n_kv positions (vision encoders)
 };
 void attention(const float* q, const float* k, const float* v, float* out, const AttentionShape& s,
                ThreadPool& pool);

@@ -78,7 +78,7 @@ class RouteLookahead {
   [[nodiscard]] double heading_at_arc(double arc_position_m) const;
 
  private:
-  const LaneletMap* map_;
+  // Points into the map given to the constructor, which must outlive this object.
   std::vector<Id> lanelets_;
   std::vector<const Lanelet*> lanelet_ptrs_;
   std::vector<double> starts_;  // size lanelets + 1

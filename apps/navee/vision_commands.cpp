@@ -1,0 +1,216 @@
+// LLaVA commands: `navee embed-image` (the packed image rows), `navee mm-logits` (logits over a
+// prefix + image + suffix sequence, as the golden checks compare) and `navee run` (what a user runs).
+
+#include "cli_util.hpp"
+#include "commands.hpp"
+
+#include <navee/core/error.hpp>
+#include <navee/gguf/reader.hpp>
+#include <navee/io/image_decode.hpp>
+#include <navee/model/multimodal.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+namespace navee::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+struct VisionArgs {
+  std::string mmproj, image;
+  int threads = 0;
+  bool pad_to_square = false;
+};
+
+void add_vision_options(CLI::App* cmd, VisionArgs& a) {
+  cmd->add_option("--mmproj", a.mmproj, "mmproj GGUF (CLIP + projector)")->required();
+  cmd->add_option("--image", a.image, "image file (JPEG or PNG)")->required();
+  cmd->add_option("--threads,-t", a.threads, "worker threads (0: all cores)");
+  cmd->add_flag("--pad-to-square", a.pad_to_square,
+                "LLaVA-1.5 files: original LLaVA's pad-to-square with the mean colour instead of HF's centre crop");
+}
+
+ImageEmbedding embed(const VisionArgs& a, const ClipVisionModel& clip, ThreadPool& pool, double& decode_ms) {
+  const auto t0 = Clock::now();
+  const ImageRGB8 image = decode_image_file(a.image);
+  decode_ms = ms_since(t0);
+  LlavaImageOptions o;
+  o.llava15_mode = a.pad_to_square ? Llava15Mode::kPadToSquare : Llava15Mode::kCenterCrop;
+  return embed_image(clip, image, o, pool);
+}
+
+void write_text_file(const std::filesystem::path& path, const std::string& text) {
+  const auto tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) fail("{}: cannot write", path.string());
+    out << text;
+    if (!out.flush()) fail("{}: write failed", path.string());
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+void run_embed_image(const VisionArgs& a, const std::string& out, const std::string& meta_out) {
+  const auto clip = ClipVisionModel::load(a.mmproj);
+  ThreadPool pool(a.threads);
+  double decode_ms = 0;
+  const ImageEmbedding e = embed(a, *clip, pool, decode_ms);
+  write_f32_file(out, e.rows);
+  if (!meta_out.empty()) {
+    if (!e.geometry) fail("--meta-out: {} is not an anyres (LLaVA-1.6) mmproj; there is no grid geometry", a.mmproj);
+    write_text_file(meta_out, anyres_meta_json(*e.geometry, std::filesystem::path(a.image).filename().string(), e.n_embd));
+  }
+  std::fprintf(stderr, "navee embed-image: %lld rows x %lld from %d tiles -> %s (decode %.1f ms, preprocess %.1f ms, vision %.1f ms)\n",
+               static_cast<long long>(e.n_rows), static_cast<long long>(e.n_embd), e.n_tiles, out.c_str(), decode_ms,
+               e.preprocess_ms, e.vision_ms);
+}
+
+struct TextArgs {
+  std::string model;
+  int exit_layer = 0;
+};
+
+DecoderSession open_session(const TextArgs& t, std::shared_ptr<const LlamaModel> model, int64_t n_positions,
+                            int threads) {
+  if (t.exit_layer < 0 || t.exit_layer > model->n_layer())
+    fail("--exit-layer {} is out of range: {} has {} blocks (use 1 .. {}, or 0 for all)", t.exit_layer, t.model,
+         model->n_layer(), model->n_layer());
+  SessionOptions o;
+  o.max_depth = t.exit_layer;
+  o.n_ctx = n_positions;
+  o.n_threads = threads;
+  return DecoderSession(std::move(model), o);
+}
+
+void run_mm_logits(const VisionArgs& a, const TextArgs& t, const std::string& prefix_file, const std::string& suffix_file,
+                   const std::string& out, const std::string& dump_dir) {
+  auto model = LlamaModel::load(t.model);
+  const auto clip = ClipVisionModel::load(a.mmproj);
+  check_vision_fits_text(*clip, *model);
+  const auto prefix = read_token_file(prefix_file);
+  const auto suffix = read_token_file(suffix_file);
+  if (suffix.empty()) fail("{}: no token ids (logits are reported at the suffix positions)", suffix_file);
+  ThreadPool pool(a.threads);
+  double decode_ms = 0;
+  const ImageEmbedding e = embed(a, *clip, pool, decode_ms);
+  DecoderSession s = open_session(t, model, static_cast<int64_t>(prefix.size() + suffix.size()) + e.n_rows, a.threads);
+  EvalRequest quiet;
+  quiet.logits = LogitsFor::None;
+  if (!prefix.empty()) s.eval_tokens(prefix, quiet);
+  s.eval_embeddings(e.rows, e.n_rows, quiet);
+  if (!dump_dir.empty()) std::filesystem::create_directories(dump_dir);
+  const LayerObserver dump = [&](int layer, std::span<const float> residual, int64_t) {
+    write_f32_file(std::filesystem::path(dump_dir) / fmt::format("suffix_l_out_{}.f32", layer), residual);
+  };
+  EvalRequest all;
+  all.logits = LogitsFor::All;
+  if (!dump_dir.empty()) all.observer = &dump;
+  write_f32_file(out, s.eval_tokens(suffix, all));
+  std::fprintf(stderr, "navee mm-logits: %zu prefix + %lld image rows + %zu suffix tokens, %d of %d blocks -> %s\n",
+               prefix.size(), static_cast<long long>(e.n_rows), suffix.size(), s.max_depth(), model->n_layer(),
+               out.c_str());
+}
+
+struct RunArgs {
+  std::string prompt = "Describe the image.";
+  std::string template_name = "vicuna";
+  int n_predict = 64;
+};
+
+void run_run(const VisionArgs& a, const TextArgs& t, const RunArgs& r) {
+  const auto template_kind = prompt_template_from_name(r.template_name);
+  if (!template_kind) fail("--template '{}': expected vicuna, mistral or raw", r.template_name);
+  if (r.n_predict < 0) fail("-n {} must be >= 0", r.n_predict);
+  auto model = LlamaModel::load(t.model);
+  const auto clip = ClipVisionModel::load(a.mmproj);
+  check_vision_fits_text(*clip, *model);
+  const Tokenizer tokenizer = Tokenizer::from_gguf(model->file());
+  ThreadPool pool(a.threads);
+  double decode_image_ms = 0;
+  const ImageEmbedding e = embed(a, *clip, pool, decode_image_ms);
+
+  const auto chunks = tokenize_prompt(tokenizer, apply_prompt_template(*template_kind, r.prompt, true));
+  int64_t n_text = 0;
+  for (const auto& c : chunks) n_text += static_cast<int64_t>(c.tokens.size());
+  DecoderSession s = open_session(t, model, n_text + e.n_rows + r.n_predict + 1, a.threads);
+  std::vector<const ImageEmbedding*> images;
+  for (const auto& c : chunks)
+    if (c.kind == PromptChunk::Kind::Image) images.push_back(&e);
+  auto t0 = Clock::now();
+  std::vector<float> logits = eval_prompt(s, chunks, images);
+  const double prefill_ms = ms_since(t0);
+
+  t0 = Clock::now();
+  std::vector<int32_t> answer;
+  for (int i = 0; i < r.n_predict; ++i) {
+    const auto next = static_cast<int32_t>(std::max_element(logits.begin(), logits.end()) - logits.begin());
+    if (next == tokenizer.eos_id()) break;
+    answer.push_back(next);
+    if (i + 1 < r.n_predict) logits = s.eval_tokens(std::span<const int32_t>(&next, 1));
+  }
+  const double decode_ms = ms_since(t0);
+  std::printf("%s\n", tokenizer.decode(answer).c_str());
+  std::fprintf(stderr,
+               "\nimage     %s: %d tiles -> %lld rows (%s)\n"
+               "exit      %d of %d blocks\n"
+               "time      image decode %.1f ms, preprocessing %.1f ms, vision %.1f ms, prefill %.1f ms (%lld "
+               "positions), decode %.1f ms (%zu tokens, %.1f ms/token)\n",
+               a.image.c_str(), e.n_tiles, static_cast<long long>(e.n_rows),
+               e.geometry ? "LLaVA-1.6 anyres" : "LLaVA-1.5", s.max_depth(), model->n_layer(), decode_image_ms,
+               e.preprocess_ms, e.vision_ms, prefill_ms, static_cast<long long>(n_text + e.n_rows), decode_ms,
+               answer.size(), answer.empty() ? 0.0 : decode_ms / static_cast<double>(answer.size()));
+}
+
+}  // namespace
+
+void register_embed_image(CLI::App& app) {
+  auto* cmd = app.add_subcommand("embed-image", "an image's rows for the language model (CLIP + projector + packing)");
+  auto a = std::make_shared<VisionArgs>();
+  auto out = std::make_shared<std::string>();
+  auto meta = std::make_shared<std::string>();
+  add_vision_options(cmd, *a);
+  cmd->add_option("--out,-o", *out, "output: [n_tokens][n_embd_text] float32")->required();
+  cmd->add_option("--meta-out", *meta, "LLaVA-1.6: the anyres geometry as JSON");
+  cmd->callback([a, out, meta] { run_embed_image(*a, *out, *meta); });
+}
+
+void register_mm_logits(CLI::App& app) {
+  auto* cmd = app.add_subcommand("mm-logits", "logits at every suffix position of prefix + image + suffix");
+  auto a = std::make_shared<VisionArgs>();
+  auto t = std::make_shared<TextArgs>();
+  auto files = std::make_shared<std::array<std::string, 4>>();
+  add_vision_options(cmd, *a);
+  cmd->add_option("--model,-m", t->model, "text model GGUF")->required();
+  cmd->add_option("--prefix-tokens", (*files)[0], "token ids before the image")->required();
+  cmd->add_option("--suffix-tokens", (*files)[1], "token ids after the image")->required();
+  cmd->add_option("--out,-o", (*files)[2], "output: [n_suffix][n_vocab] float32")->required();
+  cmd->add_option("--exit-layer", t->exit_layer, "run only the first K blocks, for the whole sequence");
+  cmd->add_option("--dump-layers", (*files)[3], "directory for suffix_l_out_I.f32 ([n_suffix][n_embd] after block I)");
+  cmd->callback([a, t, files] { run_mm_logits(*a, *t, (*files)[0], (*files)[1], (*files)[2], (*files)[3]); });
+}
+
+void register_run(CLI::App& app) {
+  auto* cmd = app.add_subcommand("run", "answer a question about an image (LLaVA), with early exit");
+  auto a = std::make_shared<VisionArgs>();
+  auto t = std::make_shared<TextArgs>();
+  auto r = std::make_shared<RunArgs>();
+  add_vision_options(cmd, *a);
+  cmd->add_option("--model,-m", t->model, "text model GGUF")->required();
+  cmd->add_option("--prompt,-p", r->prompt, "the question; <image> marks the image (default: before the text)");
+  cmd->add_option("--template", r->template_name, "vicuna | mistral | raw")->capture_default_str();
+  cmd->add_option("--exit-layer", t->exit_layer, "run only the first K blocks");
+  cmd->add_option("-n,--n-predict", r->n_predict, "most tokens to generate")->capture_default_str();
+  cmd->callback([a, t, r] { run_run(*a, *t, *r); });
+}
+
+}  // namespace navee::cli

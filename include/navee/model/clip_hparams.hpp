@@ -1,0 +1,48 @@
+#pragma once
+// Hyper-parameters of a CLIP ViT vision encoder + LLaVA projector from an mmproj GGUF (llama.cpp's
+// `clip` architecture), read with llama.cpp's key names.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace navee::gguf {
+class Reader;
+}
+
+namespace navee {
+
+enum class ClipActivation { QuickGelu, Gelu, Silu };  // clip.use_gelu / clip.use_silu; neither: quick-GELU
+enum class ClipProjector { Mlp, MlpNorm };             // clip.projector_type "mlp" / "mlp_norm"
+
+struct ClipHparams {
+  int64_t image_size = 0;      // clip.vision.image_size (336)
+  int64_t patch_size = 0;      // clip.vision.patch_size (14)
+  int64_t n_embd = 0;          // clip.vision.embedding_length
+  int64_t n_ff = 0;            // clip.vision.feed_forward_length
+  int n_layer = 0;             // clip.vision.block_count: blocks STORED in the file
+  int n_head = 0;              // clip.vision.attention.head_count
+  int head_dim = 0;            // n_embd / n_head
+  float eps = 1e-5f;           // clip.vision.attention.layer_norm_epsilon
+  int64_t projection_dim = 0;  // clip.vision.projection_dim as written (legacy files write 768 whatever the
+                               // projector's real width: the model takes that from the projector tensors)
+  std::array<float, 3> image_mean{};  // clip.vision.image_mean
+  std::array<float, 3> image_std{};   // clip.vision.image_std
+  // clip.vision.feature_layer: k = the hidden state after k blocks (0 = embeddings after pre-LN), as HF's
+  // hidden_states[k]; several are concatenated along the features. Absent: {n_layer}, every stored block
+  // (the legacy converter already dropped CLIP's last block; llama.cpp drops one more, wrongly).
+  std::vector<int> feature_layers;
+  ClipActivation activation = ClipActivation::QuickGelu;
+  ClipProjector projector = ClipProjector::Mlp;
+
+  int64_t patches_per_side() const { return image_size / patch_size; }
+  int64_t n_patches() const { return patches_per_side() * patches_per_side(); }  // 576 image tokens
+  int64_t n_positions() const { return n_patches() + 1; }                        // + CLS
+  int blocks_to_run() const;  // the deepest feature layer
+
+  // Throws navee::Error naming the file and key for a missing, ill-typed or inconsistent value.
+  static ClipHparams from_gguf(const gguf::Reader& file);
+};
+
+}  // namespace navee

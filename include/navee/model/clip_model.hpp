@@ -1,0 +1,81 @@
+#pragma once
+// A CLIP ViT vision encoder and its LLaVA projector, loaded from an mmproj GGUF, weights as views into the
+// map. Follows the reference model (HF CLIPVisionModel + LlavaMultiModalProjector), not llama.cpp's graph:
+// the CLS token comes first at position 0, and the projector sees the patch rows only.
+//
+// Legacy mmproj quirks accepted: CLIP's fc1 (n_embd -> n_ff) stored as ffn_down and fc2 as ffn_up
+// (told apart by shape), the newline vector as model.image_newline (newer files: v.image_newline).
+
+#include <navee/core/thread_pool.hpp>
+#include <navee/kernels/matmul.hpp>
+#include <navee/model/clip_hparams.hpp>
+#include <navee/model/llama_model.hpp>  // NormWeight: a 1-D f32 vector (norm scales, biases)
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+namespace navee::gguf {
+class Reader;
+}
+
+namespace navee {
+
+struct ClipLinear {
+  WeightMatrix w;  // [rows = out][cols = in]
+  NormWeight b;    // [out]; n == 0 when the file has no bias
+};
+
+struct ClipNorm {
+  NormWeight w, b;
+};
+
+struct ClipBlock {
+  ClipNorm ln1, ln2;
+  ClipLinear q, k, v, out;
+  ClipLinear fc1;  // n_embd -> n_ff
+  ClipLinear fc2;  // n_ff -> n_embd
+};
+
+class ClipVisionModel {
+ public:
+  static std::shared_ptr<const ClipVisionModel> load(const std::filesystem::path& path);
+  static std::shared_ptr<const ClipVisionModel> from_reader(std::shared_ptr<const gguf::Reader> file);
+
+  const ClipHparams& hparams() const { return hp_; }
+  const gguf::Reader& file() const { return *file_; }
+  int64_t n_image_tokens() const { return hp_.n_patches(); }  // rows per tile (576)
+  int64_t n_output_embd() const { return n_out_; }           // projector output width (= text n_embd)
+  int64_t tile_floats() const { return 3 * hp_.image_size * hp_.image_size; }
+  // model.image_newline / v.image_newline [n_output_embd], or nullopt when the file has none.
+  std::optional<std::span<const float>> image_newline() const;
+  const ClipBlock& block(int i) const { return blocks_.at(static_cast<size_t>(i)); }
+
+  // Encodes n_tiles tiles of normalised pixels, each [3][image_size][image_size] (planar RGB,
+  // (x/255 - mean) / std), into out = [n_tiles][n_image_tokens][n_output_embd]. Throws navee::Error when
+  // the spans have the wrong size.
+  void encode(std::span<const float> pixels, int64_t n_tiles, std::span<float> out, ThreadPool& pool) const;
+  std::vector<float> encode(std::span<const float> pixels, int64_t n_tiles, ThreadPool& pool) const;
+
+ private:
+  ClipVisionModel() = default;
+  friend struct ClipLoader;
+
+  std::shared_ptr<const gguf::Reader> file_;
+  ClipHparams hp_;
+  WeightMatrix patch_embd_;  // [n_embd][3 * patch * patch], each row ordered channel, y, x (ggml's conv kernel)
+  NormWeight patch_bias_;    // n == 0 when absent
+  NormWeight class_embd_;
+  WeightMatrix position_embd_;  // [n_positions][n_embd]
+  ClipNorm pre_ln_, post_ln_;   // n == 0 when absent
+  std::vector<ClipBlock> blocks_;
+  // Projector: mlp = mm0, GELU, mm2; mlp_norm = mm0, LN(mm1), GELU, mm3, LN(mm4).
+  ClipLinear mm_a_, mm_b_;
+  ClipNorm mm_norm_a_, mm_norm_b_;
+  NormWeight image_newline_;
+  int64_t n_out_ = 0;
+};
+
+}  // namespace navee
