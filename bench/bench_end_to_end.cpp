@@ -40,34 +40,16 @@ struct Shape {
 };
 
 Shape make_shape(const std::string& key) {
-  Shape s{key, {}};
-  auto& p = s.spec;
-  if (key == "tinyllama") {
-    p.name = "TinyLlama-1.1B-shape";
-    p.n_vocab = 32000, p.n_embd = 2048, p.n_layer = 22, p.n_head = 32, p.n_head_kv = 4, p.n_ff = 5632;
-    p.n_ctx = 2048;
-  } else if (key == "vicuna7b") {
-    p.name = "Vicuna-7B-shape";
-    p.n_vocab = 32000, p.n_embd = 4096, p.n_layer = 32, p.n_head = 32, p.n_head_kv = 32, p.n_ff = 11008;
-    p.n_ctx = 4096;
-  } else {
-    fail("--shapes: unknown shape '{}' (expected tinyllama or vicuna7b)", key);
-  }
-  p.seed = 42;  // the same files as `navee-random-llama --preset <shape> --type <type>`
+  if (key != "tinyllama" && key != "vicuna7b") fail("--shapes: unknown shape '{}' (expected tinyllama or vicuna7b)", key);
+  Shape s{key, navee::random_llama_preset(key)};
+  s.spec.seed = 42;  // the same files as `navee-random-llama --preset <shape> --type <type>`
   return s;
 }
 
 void apply_type(navee::RandomLlamaSpec& spec, const std::string& type) {
-  if (type == "f16") {
-    spec.type = navee::DType::F16;
-  } else if (type == "q8_0") {
-    spec.type = navee::DType::Q8_0;
-  } else if (type == "q4_k_m") {
-    spec.type = navee::DType::Q4_K;
-    spec.mix_q6k = true;
-  } else {
+  if (type != "f16" && type != "q8_0" && type != "q4_k_m")
     fail("--types: unknown type '{}' (expected f16, q8_0 or q4_k_m)", type);
-  }
+  navee::set_random_llama_type(spec, type);
 }
 
 // llama.cpp (llama-bench, 2 threads, this machine class): prefill pp512 and decode tg32 tokens/s.

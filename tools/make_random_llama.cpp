@@ -22,28 +22,10 @@ int main(int argc, char** argv) {
   app.add_option("--out,-o", out, "output .gguf")->required();
   CLI11_PARSE(app, argc, argv);
   try {
-    navee::RandomLlamaSpec s;
-    if (preset == "tinyllama") {
-      s.name = "TinyLlama-1.1B-shape";
-      s.n_vocab = 32000, s.n_embd = 2048, s.n_layer = 22, s.n_head = 32, s.n_head_kv = 4, s.n_ff = 5632;
-      s.n_ctx = 2048;
-    } else if (preset == "vicuna7b") {
-      s.name = "Vicuna-7B-shape";
-      s.n_vocab = 32000, s.n_embd = 4096, s.n_layer = 32, s.n_head = 32, s.n_head_kv = 32, s.n_ff = 11008;
-      s.n_ctx = 4096;
-    } else if (preset != "tiny") {
-      navee::fail("--preset '{}': expected tiny, tinyllama or vicuna7b", preset);
-    }
+    navee::RandomLlamaSpec s = navee::random_llama_preset(preset);
     if (layers > 0) s.n_layer = layers;
     s.seed = seed;
-    if (type == "q4_k_m") {
-      s.type = navee::DType::Q4_K;
-      s.mix_q6k = true;
-    } else if (auto t = navee::dtype_from_name(type)) {
-      s.type = *t;
-    } else {
-      navee::fail("--type '{}': unknown weight type", type);
-    }
+    navee::set_random_llama_type(s, type);
     std::fprintf(stderr, "writing %s: %s\n", out.c_str(), navee::describe(s).c_str());
     const auto bytes = navee::write_random_llama(out, s);
     std::fprintf(stderr, "wrote %.1f MiB\n", static_cast<double>(bytes) / (1024.0 * 1024.0));

@@ -90,6 +90,34 @@ class ModelBuilder {
 
 }  // namespace
 
+RandomLlamaSpec random_llama_preset(std::string_view name) {
+  RandomLlamaSpec s;
+  if (name == "tinyllama") {
+    s.name = "TinyLlama-1.1B-shape";
+    s.n_vocab = 32000, s.n_embd = 2048, s.n_layer = 22, s.n_head = 32, s.n_head_kv = 4, s.n_ff = 5632;
+    s.n_ctx = 2048;
+  } else if (name == "vicuna7b") {
+    s.name = "Vicuna-7B-shape";
+    s.n_vocab = 32000, s.n_embd = 4096, s.n_layer = 32, s.n_head = 32, s.n_head_kv = 32, s.n_ff = 11008;
+    s.n_ctx = 4096;
+  } else if (name != "tiny") {
+    fail("unknown model shape '{}': expected tiny, tinyllama or vicuna7b", name);
+  }
+  return s;
+}
+
+void set_random_llama_type(RandomLlamaSpec& spec, std::string_view type) {
+  if (type == "q4_k_m") {
+    spec.type = DType::Q4_K;
+    spec.mix_q6k = true;
+    return;
+  }
+  const auto t = dtype_from_name(type);
+  if (!t) fail("unknown weight type '{}' (ggml's names such as f16, q8_0, q4_k, or q4_k_m)", type);
+  spec.type = *t;
+  spec.mix_q6k = false;
+}
+
 std::string describe(const RandomLlamaSpec& s) {
   return fmt::format("{} {}{} ({} x {} blocks, {} heads / {} kv, n_ff {}, vocab {})", s.name, dtype_name(s.type),
                      s.mix_q6k ? "+q6_K mix" : "", s.n_embd, s.n_layer, s.n_head, s.n_head_kv, s.n_ff, s.n_vocab);

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 namespace navee {
 
@@ -28,6 +29,13 @@ struct RandomLlamaSpec {
   DType type = DType::F32;
   bool mix_q6k = false;
 };
+
+// Real models' shapes: "tiny" (the fixtures' layout), "tinyllama" (TinyLlama-1.1B: 2048 x 22 blocks, 32
+// heads / 4 KV heads, n_ff 5632, vocab 32000), "vicuna7b" (Vicuna-7B / LLaVA-1.6 text: 4096 x 32, 32 / 32,
+// 11008, vocab 32000). Throws navee::Error naming the presets for an unknown name.
+RandomLlamaSpec random_llama_preset(std::string_view name);
+// Sets the weight type from ggml's names, plus "q4_k_m" (Q4_K with the Q6_K mix). Throws for unknown names.
+void set_random_llama_type(RandomLlamaSpec& spec, std::string_view type);
 
 // Writes the model (atomically) and returns its size in bytes. Throws navee::Error when a type has no
 // quantizer or a dimension is not a multiple of the type's block size.
