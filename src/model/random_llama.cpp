@@ -5,6 +5,8 @@
 #include <navee/gguf/writer.hpp>
 #include <navee/model/random_llama.hpp>
 
+#include "model/random_weights.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -12,83 +14,7 @@
 
 namespace navee {
 
-namespace {
-
-constexpr uint64_t kGolden = 0x9E3779B97F4A7C15ull;
-
-// splitmix64: tiny, seedable, and the same on every platform (std:: distributions are not). Its state
-// advances by a constant per draw, so any position of the stream can be reached directly: rows are
-// generated in parallel and the file stays identical to a sequential pass, whatever the thread count.
-struct Rng {
-  uint64_t state;
-  static Rng at(uint64_t seed, uint64_t draws_before) { return Rng{seed + draws_before * kGolden}; }
-  uint64_t next() {
-    uint64_t z = (state += kGolden);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  // Uniform in [-1, 1): a cheap symmetric distribution; the scale sets the variance.
-  float symmetric() { return static_cast<float>(static_cast<double>(next() >> 11) * 0x1.0p-52 - 1.0); }
-};
-
-uint64_t tensor_seed(uint64_t seed, const std::string& name) {
-  uint64_t h = seed ^ 0xcbf29ce484222325ull;
-  for (char c : name) h = (h ^ static_cast<uint8_t>(c)) * 0x100000001b3ull;
-  return h;
-}
-
-class ModelBuilder {
- public:
-  explicit ModelBuilder(const RandomLlamaSpec& spec) : spec_(spec) {}
-
-  // A [rows x cols] weight with entries uniform in [-a, a], a = sqrt(3 / cols): unit-variance outputs
-  // for unit-variance inputs, so activations stay in range through many blocks. The data is generated
-  // and quantized while the file is written (one tensor in memory at a time), rows spread over the pool.
-  void matrix(const std::string& name, int64_t cols, int64_t rows, DType type) {
-    const auto& info = dtype_info(type);
-    if (cols % info.block_elems != 0)
-      fail("random model '{}': tensor '{}' has {} columns, not a multiple of {}'s block of {}", spec_.name, name, cols,
-           info.name, info.block_elems);
-    if (!has_quantizer(type)) fail("random model '{}': no quantizer for type {}", spec_.name, info.name);
-    const uint64_t seed = tensor_seed(spec_.seed, name);
-    const float a = std::sqrt(3.0f / static_cast<float>(cols));
-    const size_t row_bytes = dtype_row_bytes(type, cols);
-    ++n_sources_;
-    writer_.add_tensor_source(name, {cols, rows}, type, [this, seed, a, cols, rows, row_bytes, type](std::span<std::byte> dst) {
-      pool_.parallel_for(rows, 16, [&](int64_t begin, int64_t end) {
-        std::vector<float> row(static_cast<size_t>(cols));
-        for (int64_t r = begin; r < end; ++r) {
-          Rng rng = Rng::at(seed, static_cast<uint64_t>(r) * static_cast<uint64_t>(cols));
-          for (auto& v : row) v = a * rng.symmetric();
-          quantize_row(type, row.data(), dst.data() + static_cast<size_t>(r) * row_bytes, cols);
-        }
-      });
-      if (progress_ != nullptr) progress_->advance();
-    });
-  }
-
-  // Norm scales near 1 (as trained models have), f32.
-  void norm(const std::string& name, int64_t n) {
-    Rng rng{tensor_seed(spec_.seed, name)};
-    std::vector<float> v(static_cast<size_t>(n));
-    for (auto& x : v) x = 1.0f + 0.1f * rng.symmetric();
-    writer_.add_tensor(name, {n}, DType::F32, std::as_bytes(std::span<const float>(v)));
-  }
-
-  gguf::Writer& writer() { return writer_; }
-  int64_t n_sources() const { return n_sources_; }
-  void set_progress(Progress* p) { progress_ = p; }
-
- private:
-  const RandomLlamaSpec& spec_;
-  gguf::Writer writer_;
-  ThreadPool pool_{0};  // every core: generation is a one-off cost that the user waits for
-  Progress* progress_ = nullptr;
-  int64_t n_sources_ = 0;
-};
-
-}  // namespace
+using random_weights::ModelBuilder;
 
 RandomLlamaSpec random_llama_preset(std::string_view name) {
   RandomLlamaSpec s;
@@ -126,7 +52,7 @@ std::string describe(const RandomLlamaSpec& s) {
 uint64_t write_random_llama(const std::filesystem::path& path, const RandomLlamaSpec& s) {
   if (s.n_head <= 0 || s.n_head_kv <= 0 || s.n_head % s.n_head_kv != 0 || s.n_embd % s.n_head != 0)
     fail("random model '{}': heads {} / kv heads {} do not divide n_embd {}", s.name, s.n_head, s.n_head_kv, s.n_embd);
-  ModelBuilder b(s);
+  ModelBuilder b(s.name, s.seed);
   auto& w = b.writer();
   w.set_string("general.architecture", "llama");
   w.set_string("general.name", s.name);
