@@ -3,6 +3,7 @@
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "session_util.hpp"
 
 #include <navee/core/error.hpp>
 #include <navee/gguf/reader.hpp>
@@ -36,18 +37,9 @@ void add_decoder_options(CLI::App* cmd, DecoderArgs& a) {
   cmd->add_option("--ctx", a.n_ctx, "KV cache positions (0: enough for the prompt and output)");
 }
 
-// The session runs only as deep as the exit: deeper blocks get no cache and are never read.
 DecoderSession open_session(const DecoderArgs& a, int64_t n_positions) {
-  auto model = LlamaModel::load(a.model);
-  const int n_layer = model->n_layer();
-  if (a.exit_layer < 0 || a.exit_layer > n_layer)
-    fail("--exit-layer {} is out of range: {} has {} blocks (use 1 .. {}, or 0 for all)", a.exit_layer, a.model,
-         n_layer, n_layer);
-  SessionOptions opt;
-  opt.max_depth = a.exit_layer == 0 ? n_layer : a.exit_layer;
-  opt.n_threads = a.threads;
-  opt.n_ctx = a.n_ctx > 0 ? a.n_ctx : std::max<int64_t>(n_positions, 1);
-  return DecoderSession(std::move(model), opt);
+  return open_exit_session(LlamaModel::load(a.model), a.model, a.exit_layer, a.n_ctx > 0 ? a.n_ctx : n_positions,
+                           a.threads);
 }
 
 void run_logits(const DecoderArgs& a, const std::string& out, const std::string& dump_dir) {

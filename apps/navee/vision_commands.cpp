@@ -3,6 +3,7 @@
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "session_util.hpp"
 
 #include <navee/core/error.hpp>
 #include <navee/gguf/reader.hpp>
@@ -82,14 +83,7 @@ struct TextArgs {
 
 DecoderSession open_session(const TextArgs& t, std::shared_ptr<const LlamaModel> model, int64_t n_positions,
                             int threads) {
-  if (t.exit_layer < 0 || t.exit_layer > model->n_layer())
-    fail("--exit-layer {} is out of range: {} has {} blocks (use 1 .. {}, or 0 for all)", t.exit_layer, t.model,
-         model->n_layer(), model->n_layer());
-  SessionOptions o;
-  o.max_depth = t.exit_layer;
-  o.n_ctx = n_positions;
-  o.n_threads = threads;
-  return DecoderSession(std::move(model), o);
+  return open_exit_session(std::move(model), t.model, t.exit_layer, n_positions, threads);
 }
 
 void run_mm_logits(const VisionArgs& a, const TextArgs& t, const std::string& prefix_file, const std::string& suffix_file,

@@ -3,71 +3,17 @@
 #include <navee/gguf/reader.hpp>
 #include <navee/model/llama_model.hpp>
 
+#include "model/weight_views.hpp"
+
 #include <fmt/format.h>
 
 namespace navee {
 
 namespace {
 
-// Expected shape in ggml order (ne[0] = row length).
-std::string shape_str(std::initializer_list<int64_t> ne) {
-  std::string s = "[";
-  bool first = true;
-  for (int64_t v : ne) {
-    s += fmt::format("{}{}", first ? "" : ", ", v);
-    first = false;
-  }
-  return s + "]";
-}
+using weights::matrix;
 
-const gguf::TensorInfo& find_checked(const gguf::Reader& f, const std::string& name,
-                                     std::initializer_list<int64_t> ne) {
-  const gguf::TensorInfo* t = f.find_tensor(name);
-  if (t == nullptr) fail("{}: tensor '{}' is missing (expected shape {})", f.display_name(), name, shape_str(ne));
-  bool same = t->ne.size() == ne.size();
-  if (same) {
-    size_t i = 0;
-    for (int64_t v : ne) same = same && t->ne[i++] == v;
-  }
-  if (!same)
-    fail("{}: tensor '{}' has shape {}, expected {}", f.display_name(), name, t->shape_string(), shape_str(ne));
-  return *t;
-}
-
-WeightMatrix matrix(const gguf::Reader& f, const std::string& name, int64_t cols, int64_t rows) {
-  const auto& t = find_checked(f, name, {cols, rows});
-  if (!dtype_info(t.type).weight_supported)
-    fail("{}: tensor '{}' has weight type {}, which navee cannot multiply (supported: F32 F16 BF16 Q8_0 Q4_0 "
-         "Q4_1 Q5_0 Q5_1 Q2_K Q3_K Q4_K Q5_K Q6_K)",
-         f.display_name(), name, dtype_name(t.type));
-  WeightMatrix w;
-  w.type = t.type;
-  w.data = f.tensor_data(t).data();
-  w.rows = rows;
-  w.cols = cols;
-  return w;
-}
-
-NormWeight norm(const gguf::Reader& f, const std::string& name, int64_t n) {
-  const auto& t = find_checked(f, name, {n});
-  NormWeight w;
-  w.n = n;
-  const auto bytes = f.tensor_data(t);
-  if (t.type == DType::F32) {
-    // Views need 4-byte alignment; GGUF data offsets are aligned to general.alignment (>= 1), so check.
-    if (reinterpret_cast<uintptr_t>(bytes.data()) % alignof(float) == 0) {
-      w.data = reinterpret_cast<const float*>(bytes.data());
-      return w;
-    }
-  } else if (t.type != DType::F16 && t.type != DType::BF16) {
-    fail("{}: tensor '{}' has type {}, expected f32 (or f16/bf16) for a norm weight", f.display_name(), name,
-         dtype_name(t.type));
-  }
-  w.converted.resize(static_cast<size_t>(n));
-  dequantize_row(t.type, bytes.data(), w.converted.data(), n);
-  w.data = w.converted.data();
-  return w;
-}
+NormWeight norm(const gguf::Reader& f, const std::string& name, int64_t n) { return weights::vector(f, name, n); }
 
 }  // namespace
 

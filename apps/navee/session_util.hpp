@@ -1,0 +1,17 @@
+#pragma once
+// Opening a decoder session for a command's --exit-layer: the session runs (and caches) only as deep as
+// the exit, so deeper blocks are never read.
+
+#include <navee/model/decoder_session.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace navee::cli {
+
+// exit_layer 0 means all blocks; anything outside 0 .. n_layer is refused naming the model file.
+DecoderSession open_exit_session(std::shared_ptr<const LlamaModel> model, const std::string& model_path,
+                                 int exit_layer, int64_t n_ctx, int threads);
+
+}  // namespace navee::cli
