@@ -1,5 +1,6 @@
 // `navee bench-exits`: latency against exit layer (prefill and decode), the Lat(l) of Nav-EE.
 
+#include "cli_util.hpp"
 #include "commands.hpp"
 
 #include <navee/core/error.hpp>
@@ -29,17 +30,6 @@ struct BenchExitsArgs {
   std::string json_out, svg_out;
 };
 
-void write_text(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) fail("{}: cannot write", path);
-    out << text;
-    if (!out.flush()) fail("{}: write failed", path);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) fail("{}: cannot rename {} into place", path, tmp);
-}
-
 void run(const BenchExitsArgs& a) {
   auto model = LlamaModel::load(a.model);
   const int L = model->n_layer();
@@ -61,9 +51,9 @@ void run(const BenchExitsArgs& a) {
   const auto rows = measure_exit_latency(model, o, &progress);
   progress.finish();
   std::printf("%s", format_exit_latency_table(rows, L).c_str());
-  if (!a.json_out.empty()) write_text(a.json_out, exit_latency_json(rows, L));
+  if (!a.json_out.empty()) write_text_file(a.json_out, exit_latency_json(rows, L));
   if (!a.svg_out.empty())
-    write_text(a.svg_out, exit_latency_svg(rows, L, fmt::format("Latency against exit layer: {}", model->file().display_name())));
+    write_text_file(a.svg_out, exit_latency_svg(rows, L, fmt::format("Latency against exit layer: {}", model->file().display_name())));
 }
 
 }  // namespace

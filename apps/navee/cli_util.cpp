@@ -2,6 +2,8 @@
 
 #include "cli_util.hpp"
 
+#include <navee/core/atomic_file.hpp>
+
 #include <navee/core/error.hpp>
 
 #include <fmt/format.h>
@@ -90,26 +92,10 @@ void check_token_ids(std::span<const int32_t> ids, int32_t n_vocab, std::string_
 }
 
 void write_f32_file(const std::filesystem::path& path, std::span<const float> values) {
-  const std::filesystem::path temporary = path.string() + fmt::format(".tmp-{}", static_cast<long>(::getpid()));
-  std::FILE* f = std::fopen(temporary.c_str(), "wb");
-  if (f == nullptr) fail("{}: cannot create: {}", temporary.string(), std::strerror(errno));
-  const size_t written = values.empty() ? 0 : std::fwrite(values.data(), sizeof(float), values.size(), f);
-  const int write_errno = errno;
-  const bool ok = written == values.size() && std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
-  const int flush_errno = errno;
-  const bool closed = std::fclose(f) == 0;
-  if (!ok || !closed) {
-    std::remove(temporary.c_str());
-    fail("{}: cannot write {} floats: {}", path.string(), values.size(),
-         std::strerror(written != values.size() ? write_errno : flush_errno));
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) {
-    std::remove(temporary.c_str());
-    fail("{}: cannot move the finished file into place: {}", path.string(), ec.message());
-  }
+  write_file_atomically(path, std::as_bytes(values));
 }
+
+void write_text_file(const std::filesystem::path& path, std::string_view text) { write_text_file_atomically(path, text); }
 
 std::string human_bytes(uint64_t n) {
   if (n < 1024) return fmt::format("{} B", n);

@@ -22,6 +22,8 @@ void check_token_ids(std::span<const int32_t> ids, int32_t n_vocab, std::string_
 // Raw little-endian float32, no header (the golden `.f32` format). Written to a temporary file beside
 // `path` and renamed over it, so a failure never leaves a partial file behind.
 void write_f32_file(const std::filesystem::path& path, std::span<const float> values);
+// The same for text (JSON, SVG); both through navee/core/atomic_file.hpp.
+void write_text_file(const std::filesystem::path& path, std::string_view text);
 
 // "512 B", "1.50 KiB", "3.20 MiB", "7.00 GiB".
 std::string human_bytes(uint64_t n);

@@ -3,6 +3,7 @@
 
 #include "nav_commands.hpp"
 
+#include <navee/core/atomic_file.hpp>
 #include <navee/core/error.hpp>
 #include <navee/nav/lookahead.hpp>
 #include <navee/nav/map_svg.hpp>
@@ -70,9 +71,9 @@ void run_replay(const ReplayOptions& o) {
                                   route.lanelets.size(), lookahead.length_m(),
                                   std::filesystem::path(o.trajectory).filename().string());
   const nav::ReplaySources sources{map.source, o.trajectory, route_source};
-  nav::write_text_atomically(dir / "timeline.json", nav::replay_timeline_json(result, lookahead, rules, sources));
-  nav::write_text_atomically(dir / "map.svg", nav::render_map_svg(map, lookahead, result, rules, svg_options));
-  nav::write_text_atomically(dir / "route.json", nav::route_json(route.lanelets, route.length_m));
+  write_text_file_atomically(dir / "timeline.json", nav::replay_timeline_json(result, lookahead, rules, sources));
+  write_text_file_atomically(dir / "map.svg", nav::render_map_svg(map, lookahead, result, rules, svg_options));
+  write_text_file_atomically(dir / "route.json", nav::route_json(route.lanelets, route.length_m));
 
   nlohmann::json summary;
   summary["timeline"] = (dir / "timeline.json").string();

@@ -50,17 +50,6 @@ ImageEmbedding embed(const VisionArgs& a, const ClipVisionModel& clip, ThreadPoo
   return embed_image(clip, image, o, pool);
 }
 
-void write_text_file(const std::filesystem::path& path, const std::string& text) {
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) fail("{}: cannot write", path.string());
-    out << text;
-    if (!out.flush()) fail("{}: write failed", path.string());
-  }
-  std::filesystem::rename(tmp, path);
-}
-
 void run_embed_image(const VisionArgs& a, const std::string& out, const std::string& meta_out) {
   const auto clip = ClipVisionModel::load(a.mmproj);
   ThreadPool pool(a.threads);

@@ -1,4 +1,4 @@
-// Route JSON files and atomic text output.
+// Route JSON files.
 
 #include <navee/core/error.hpp>
 #include <navee/nav/route_io.hpp>
@@ -51,32 +51,6 @@ std::string route_json(std::span<const Id> lanelets, double length_m) {
   j["lanelets"] = std::vector<Id>(lanelets.begin(), lanelets.end());
   j["length_m"] = length_m;
   return j.dump(2) + "\n";
-}
-
-void write_text_atomically(const std::filesystem::path& path, std::string_view text) {
-  // Same directory as the target, so the rename cannot cross file systems; the pid keeps concurrent
-  // writers from sharing a temporary.
-  std::filesystem::path tmp = path;
-  tmp += fmt::format(".tmp{}", static_cast<long>(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) fail("{}: cannot create temporary file {}", path.string(), tmp.string());
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ignored;
-      std::filesystem::remove(tmp, ignored);
-      fail("{}: write failed (disk full?)", path.string());
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    fail("{}: cannot rename {} over it: {}", path.string(), tmp.string(), ec.message());
-  }
 }
 
 }  // namespace navee::nav

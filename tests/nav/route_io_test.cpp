@@ -44,22 +44,4 @@ TEST(RouteIo, ErrorsNameTheFileAndTheProblem) {
   EXPECT_THROW(navee::nav::load_route_json("/nonexistent/route.json"), navee::Error);
 }
 
-TEST(RouteIo, AtomicWriteReplacesAndLeavesNoTemporary) {
-  const auto dir = std::filesystem::temp_directory_path() / ("navee_route_io_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const auto file = dir / "out.txt";
-  navee::nav::write_text_atomically(file, "first");
-  navee::nav::write_text_atomically(file, "second");
-  std::ifstream in(file);
-  std::stringstream text;
-  text << in.rdbuf();
-  EXPECT_EQ(text.str(), "second");
-  size_t entries = 0;
-  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++entries;
-  EXPECT_EQ(entries, 1U);
-  EXPECT_THROW(navee::nav::write_text_atomically(dir / "missing" / "x.txt", "x"), navee::Error);
-  std::filesystem::remove_all(dir);
-}
-
 }  // namespace

@@ -26,8 +26,4 @@ RouteFile load_route_json(const std::filesystem::path& file);
 // The same format, as text (pretty-printed, newline at the end).
 std::string route_json(std::span<const Id> lanelets, double length_m);
 
-// Writes `text` to a temporary file beside `path` and renames it over `path`, so that readers never see a
-// partial file and a failure leaves any earlier file intact. Throws navee::Error naming the path.
-void write_text_atomically(const std::filesystem::path& path, std::string_view text);
-
 }  // namespace navee::nav
