@@ -62,16 +62,10 @@ void float_tile512_nt(int64_t n, const std::byte* w, size_t w_stride, int n_rows
 template <class L>
 void float_tile512(int64_t n, const std::byte* w, size_t w_stride, int n_rows, const std::byte* a, size_t a_stride,
                    int n_tok, float* out, int64_t out_stride) {
-  for (int t0 = 0; t0 < n_tok; t0 += 4) {
-    const std::byte* at = a + static_cast<size_t>(t0) * a_stride;
-    float* ot = out + t0 * out_stride;
-    switch (std::min(4, n_tok - t0)) {
-      case 1: float_tile512_nt<L, 1>(n, w, w_stride, n_rows, at, a_stride, ot, out_stride); break;
-      case 2: float_tile512_nt<L, 2>(n, w, w_stride, n_rows, at, a_stride, ot, out_stride); break;
-      case 3: float_tile512_nt<L, 3>(n, w, w_stride, n_rows, at, a_stride, ot, out_stride); break;
-      default: float_tile512_nt<L, 4>(n, w, w_stride, n_rows, at, a_stride, ot, out_stride); break;
-    }
-  }
+  for_each_token_group(n_tok, [&](auto nt, int t0) {
+    float_tile512_nt<L, decltype(nt)::value>(n, w, w_stride, n_rows, a + static_cast<size_t>(t0) * a_stride, a_stride,
+                                             out + t0 * out_stride, out_stride);
+  });
 }
 
 }  // namespace

@@ -5,12 +5,35 @@
 
 #include "vec_dot.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 namespace navee::kernels {
+
+// The tile kernels are instantiated for 1 .. kMaxTileTokens tokens so that their token loops unroll;
+// these pick the instantiation at run time. with_token_count(n, run) calls
+// run(std::integral_constant<int, n>{}) for 1 <= n <= kMaxTileTokens.
+template <typename Run>
+inline void with_token_count(int n, Run&& run) {
+  static_assert(kMaxTileTokens == 4);
+  switch (n) {
+    case 1: run(std::integral_constant<int, 1>{}); break;
+    case 2: run(std::integral_constant<int, 2>{}); break;
+    case 3: run(std::integral_constant<int, 3>{}); break;
+    default: run(std::integral_constant<int, 4>{}); break;
+  }
+}
+
+// Calls run(count, t0) for consecutive groups of tokens [t0, t0 + count), count <= kMaxTileTokens.
+template <typename Run>
+inline void for_each_token_group(int n_tok, Run&& run) {
+  for (int t0 = 0; t0 < n_tok; t0 += kMaxTileTokens)
+    with_token_count(std::min(kMaxTileTokens, n_tok - t0), [&](auto count) { run(count, t0); });
+}
 
 inline float half_to_float(uint16_t h) {
   // Exponent re-biasing by multiplication handles normals, infinities and NaNs; subnormals go through

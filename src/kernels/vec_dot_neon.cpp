@@ -191,13 +191,12 @@ void unpacked_row_dot(const typename K::Decoded* dec, int64_t nb, const std::byt
 template <class K>
 void tile(int64_t n, const std::byte* w, size_t w_stride, int n_rows, const std::byte* a, size_t a_stride, int n_tok,
           float* out, int64_t out_stride) {
-  static_assert(kMaxTileTokens == 4);
-  switch (n_tok) {
-    case 1: tile_nt<K, 1>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); return;
-    case 2: tile_nt<K, 2>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); return;
-    case 3: tile_nt<K, 3>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); return;
-    case 4: tile_nt<K, 4>(n, w, w_stride, n_rows, a, a_stride, out, out_stride); return;
-    default: break;
+  if (n_tok <= 0) return;
+  if (n_tok <= kMaxTileTokens) {
+    with_token_count(n_tok, [&](auto nt) {
+      tile_nt<K, decltype(nt)::value>(n, w, w_stride, n_rows, a, a_stride, out, out_stride);
+    });
+    return;
   }
   constexpr int64_t block = sizeof(typename K::ABlock) == sizeof(block_q8_K) ? QK_K : 32;
   const int64_t nb = n / block;
@@ -205,19 +204,10 @@ void tile(int64_t n, const std::byte* w, size_t w_stride, int n_rows, const std:
   for (int r = 0; r < n_rows; ++r) {
     const auto* wb = reinterpret_cast<const typename K::WBlock*>(w + static_cast<size_t>(r) * w_stride);
     for (int64_t i = 0; i < nb; ++i) K::decode(wb[i], dec[static_cast<size_t>(i)]);
-    int t0 = 0;
-    for (; t0 + 4 <= n_tok; t0 += 4) {
-      unpacked_row_dot<K, 4>(dec.data(), nb, a + static_cast<size_t>(t0) * a_stride, a_stride, out + t0 * out_stride + r,
-                             out_stride);
-    }
-    const std::byte* at = a + static_cast<size_t>(t0) * a_stride;
-    float* ot = out + t0 * out_stride + r;
-    switch (n_tok - t0) {
-      case 1: unpacked_row_dot<K, 1>(dec.data(), nb, at, a_stride, ot, out_stride); break;
-      case 2: unpacked_row_dot<K, 2>(dec.data(), nb, at, a_stride, ot, out_stride); break;
-      case 3: unpacked_row_dot<K, 3>(dec.data(), nb, at, a_stride, ot, out_stride); break;
-      default: break;
-    }
+    for_each_token_group(n_tok, [&](auto nt, int t0) {
+      unpacked_row_dot<K, decltype(nt)::value>(dec.data(), nb, a + static_cast<size_t>(t0) * a_stride, a_stride,
+                                               out + t0 * out_stride + r, out_stride);
+    });
   }
 }
 
@@ -272,16 +262,10 @@ template <class L>
 void float_tile(int64_t n, const std::byte* w, size_t w_stride, int n_rows, const std::byte* a, size_t a_stride,
                 int n_tok, float* out, int64_t out_stride) {
   // Token groups of four: each weight vector is converted once per group.
-  for (int t0 = 0; t0 < n_tok; t0 += kMaxTileTokens) {
-    const std::byte* at = a + static_cast<size_t>(t0) * a_stride;
-    float* ot = out + t0 * out_stride;
-    switch (std::min(kMaxTileTokens, n_tok - t0)) {
-      case 1: float_tile_nt<L, 1>(n, w, w_stride, n_rows, at, a_stride, ot, out_stride); break;
-      case 2: float_tile_nt<L, 2>(n, w, w_stride, n_rows, at, a_stride, ot, out_stride); break;
-      case 3: float_tile_nt<L, 3>(n, w, w_stride, n_rows, at, a_stride, ot, out_stride); break;
-      default: float_tile_nt<L, 4>(n, w, w_stride, n_rows, at, a_stride, ot, out_stride); break;
-    }
-  }
+  for_each_token_group(n_tok, [&](auto nt, int t0) {
+    float_tile_nt<L, decltype(nt)::value>(n, w, w_stride, n_rows, a + static_cast<size_t>(t0) * a_stride, a_stride,
+                                          out + t0 * out_stride, out_stride);
+  });
 }
 
 }  // namespace
