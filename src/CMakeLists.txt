@@ -41,15 +41,18 @@ if(NOT NAVEE_KERNELS_ONLY)
   target_link_libraries(navee_nav PUBLIC navee_core PRIVATE pugixml::pugixml ${GeographicLib_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json)
   target_include_directories(navee_nav PRIVATE ${GeographicLib_INCLUDE_DIRS})
 
-  # Image files (JPEG via libjpeg-turbo, PNG via libpng) into core's ImageRGB8.
+  # Image files (JPEG via libjpeg-turbo, PNG via libpng) into core's ImageRGB8; dataset manifests and
+  # importers (JSONL, COCO JSON, Bosch YAML, CSV).
   find_package(JPEG REQUIRED)
   find_package(PNG REQUIRED)
+  find_package(OpenSSL REQUIRED)  # SHA-256 of model files (profiles and exit tables name what they were made with)
   navee_module(navee_io io)
-  target_link_libraries(navee_io PUBLIC navee_core PRIVATE JPEG::JPEG PNG::PNG)
+  target_link_libraries(navee_io PUBLIC navee_core PRIVATE JPEG::JPEG PNG::PNG yaml-cpp nlohmann_json::nlohmann_json
+                                                          OpenSSL::Crypto)
 
   # Nav-EE: tasks, profiling, exit selection, exit latency, reports.
   navee_module(navee_ee ee)
-  target_link_libraries(navee_ee PUBLIC navee_model)
+  target_link_libraries(navee_ee PUBLIC navee_model navee_io PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 
   # Umbrella target for applications.
   add_library(navee INTERFACE)

@@ -1,6 +1,13 @@
-# Generators for fixtures and benchmark models.
+# Generators for fixtures, benchmark models and the demo's data (random-weight models, synthetic frames).
 find_package(CLI11 REQUIRED)
-add_executable(navee_random_llama make_random_llama.cpp)
-set_target_properties(navee_random_llama PROPERTIES OUTPUT_NAME navee-random-llama RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-target_link_libraries(navee_random_llama PRIVATE navee CLI11::CLI11)
-navee_warnings(navee_random_llama)
+
+function(navee_tool target binary)
+  add_executable(${target} ${ARGN})
+  set_target_properties(${target} PROPERTIES OUTPUT_NAME ${binary} RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  target_link_libraries(${target} PRIVATE navee CLI11::CLI11)
+  navee_warnings(${target})
+endfunction()
+
+navee_tool(navee_random_llama navee-random-llama make_random_llama.cpp)
+navee_tool(navee_random_mmproj navee-random-mmproj make_random_mmproj.cpp)
+navee_tool(navee_demo_scenes navee-demo-scenes make_demo_scenes.cpp demo_scene.cpp)

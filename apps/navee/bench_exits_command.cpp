@@ -1,13 +1,20 @@
-// `navee bench-exits`: latency against exit layer (prefill and decode), the Lat(l) of Nav-EE.
+// `navee bench-exits`: latency against exit layer, the Lat(l) of Nav-EE. Text only: a random prompt of
+// --prompt tokens. With --mmproj and --image: the real frame — vision (once, independent of K), then the
+// multimodal prompt's prefill and the answer's decode at each exit K.
 
 #include "cli_util.hpp"
 #include "commands.hpp"
 
 #include <navee/core/error.hpp>
 #include <navee/core/progress.hpp>
+#include <navee/core/thread_pool.hpp>
 #include <navee/ee/exit_latency.hpp>
 #include <navee/gguf/reader.hpp>
+#include <navee/io/image_decode.hpp>
 #include <navee/kernels/cpu_features.hpp>
+#include <navee/model/clip_model.hpp>
+#include <navee/model/multimodal.hpp>
+#include <navee/model/tokenizer.hpp>
 
 #include <fmt/format.h>
 
@@ -21,6 +28,8 @@ namespace {
 
 struct BenchExitsArgs {
   std::string model;
+  std::string mmproj, image, question = "Is there a pedestrian in front of the car? Answer yes or no.";
+  std::string template_name = "vicuna";
   std::vector<int> exits;
   bool every_layer = false;
   int n_prompt = 512;
@@ -44,8 +53,29 @@ void run(const BenchExitsArgs& a) {
   const size_t n_exits = o.exits.empty() ? quarter_exits(L).size() : o.exits.size();
   std::printf("model   %s (%d blocks, n_embd %lld, vocab %lld)\n", a.model.c_str(), L,
               static_cast<long long>(model->n_embd()), static_cast<long long>(model->n_vocab()));
-  std::printf("run     prompt %d tokens, then %d decoded; median of %d; %d threads; kernels %s\n\n", o.n_prompt,
-              o.n_decode, o.repeats, o.n_threads, std::string(isa_name(active_isa())).c_str());
+
+  if (a.mmproj.empty() != a.image.empty()) fail("bench-exits: --mmproj and --image go together");
+  ImageEmbedding embedding;
+  if (!a.mmproj.empty()) {
+    const auto tmpl = prompt_template_from_name(a.template_name);
+    if (!tmpl) fail("--template '{}': expected vicuna, mistral or raw", a.template_name);
+    const auto clip = ClipVisionModel::load(a.mmproj);
+    check_vision_fits_text(*clip, *model);
+    const ImageRGB8 image = decode_image_file(a.image);
+    ThreadPool pool(a.threads);
+    embedding = embed_image(*clip, image, {}, pool);
+    o.vision_ms = measure_vision_latency(*clip, image, {}, a.repeats, a.threads);
+    o.images = {&embedding};
+    o.chunks = tokenize_prompt(Tokenizer::from_gguf(model->file()), apply_prompt_template(*tmpl, a.question, true));
+    std::printf("frame   %s: %dx%d, %d tiles, %lld image rows; vision %.1f ms (median of %d)\n", a.image.c_str(),
+                image.width, image.height, embedding.n_tiles, static_cast<long long>(embedding.n_rows), o.vision_ms,
+                a.repeats);
+    std::printf("run     %s prompt with the image, then %d decoded; median of %d; %d threads; kernels %s\n\n",
+                a.template_name.c_str(), o.n_decode, o.repeats, o.n_threads, std::string(isa_name(active_isa())).c_str());
+  } else {
+    std::printf("run     prompt %d tokens, then %d decoded; median of %d; %d threads; kernels %s\n\n", o.n_prompt,
+                o.n_decode, o.repeats, o.n_threads, std::string(isa_name(active_isa())).c_str());
+  }
   std::fflush(stdout);
   Progress progress("bench-exits", static_cast<int64_t>(n_exits) * o.repeats, "runs");
   const auto rows = measure_exit_latency(model, o, &progress);
@@ -62,9 +92,13 @@ void register_bench_exits(CLI::App& app) {
   auto* cmd = app.add_subcommand("bench-exits", "latency against exit layer: prefill and decode per exit K");
   auto a = std::make_shared<BenchExitsArgs>();
   cmd->add_option("--model,-m", a->model, "GGUF model file")->required();
+  cmd->add_option("--mmproj", a->mmproj, "mmproj GGUF: measure a real frame (vision + multimodal prefill)");
+  cmd->add_option("--image", a->image, "image for --mmproj (JPEG or PNG)");
+  cmd->add_option("--question", a->question, "question asked about the image")->capture_default_str();
+  cmd->add_option("--template", a->template_name, "vicuna | mistral | raw")->capture_default_str();
   cmd->add_option("--exits", a->exits, "exit layers to measure (default: L/4, L/2, 3L/4, L)")->delimiter(',');
   cmd->add_flag("--every-layer", a->every_layer, "measure every exit 1 .. L");
-  cmd->add_option("--prompt", a->n_prompt, "prefill tokens")->capture_default_str();
+  cmd->add_option("--prompt", a->n_prompt, "prefill tokens (text only)")->capture_default_str();
   cmd->add_option("--decode", a->n_decode, "decoded tokens after the prompt")->capture_default_str();
   cmd->add_option("--repeats", a->repeats, "runs per exit (median reported)")->capture_default_str();
   cmd->add_option("--threads,-t", a->threads, "worker threads")->capture_default_str();

@@ -22,4 +22,11 @@ void register_run(CLI::App& app);
 // Navigation context (Lanelet2)
 void register_nav(CLI::App& app);
 
+// Nav-EE offline: tasks, datasets, profiling, exit selection, reports
+void register_tasks(CLI::App& app);
+void register_dataset(CLI::App& app);
+void register_profile(CLI::App& app);
+void register_select(CLI::App& app);
+void register_report(CLI::App& app);
+
 }  // namespace navee::cli

@@ -22,6 +22,11 @@ int main(int argc, char** argv) {
   navee::cli::register_run(app);
   navee::cli::register_bench_exits(app);
   navee::cli::register_nav(app);
+  navee::cli::register_tasks(app);
+  navee::cli::register_dataset(app);
+  navee::cli::register_profile(app);
+  navee::cli::register_select(app);
+  navee::cli::register_report(app);
 
   try {
     app.parse(argc, argv);

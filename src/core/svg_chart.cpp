@@ -77,13 +77,16 @@ std::string svg_line_chart(const ChartSpec& spec, const std::vector<ChartSeries>
   svg += fmt::format("<text x=\"{}\" y=\"22\" font-size=\"15\" font-weight=\"bold\">{}</text>\n", left,
                      xml_escape(spec.title));
 
-  // Grid and ticks.
+  // Grid and ticks. A fitted range ends on a tick, so that the highest point does not sit on the frame
+  // above the last labelled value.
   const double ys = nice_step(y1 - y0, 6);
+  if (!spec.y_max) y1 = std::ceil(y1 / ys - 1e-9) * ys;
+  if (!spec.y_min && y0 < 0) y0 = std::floor(y0 / ys + 1e-9) * ys;
   for (double v = std::ceil(y0 / ys) * ys; v <= y1 + ys * 1e-9; v += ys) {
     svg += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"#e5e5e5\"/>\n", left,
                        py(v), left + pw, py(v));
-    svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"end\">{}</text>\n", left - 6, py(v) + 4,
-                       tick_label(v, ys));
+    svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"end\">{}{}</text>\n", left - 6, py(v) + 4,
+                       tick_label(v, ys), xml_escape(spec.y_unit));
   }
   double xs = nice_step(x1 - x0, 8);
   if (spec.integer_x) xs = std::max(1.0, std::round(xs));
@@ -119,6 +122,24 @@ std::string svg_line_chart(const ChartSpec& spec, const std::vector<ChartSeries>
     svg += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"{}\" stroke-width=\"2\"{}/>\n",
                        left + pw + 12, ly, left + pw + 36, ly, color, s.dashed ? " stroke-dasharray=\"6 4\"" : "");
     svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n", left + pw + 42, ly + 4, xml_escape(s.name));
+  }
+  // Markers last, so that they stay visible over the series. Labels sit inside the plot, on the side of
+  // the line that has room, on a white halo so that grid and series lines do not cut through them.
+  int stacked = 0;
+  for (const auto& m : spec.x_markers) {
+    if (!std::isfinite(m.x) || m.x < x0 || m.x > x1) continue;
+    const double x = px(m.x);
+    svg += fmt::format(
+        "<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"{}\" stroke-width=\"1.5\"{}/>\n", x,
+        top, x, top + ph, xml_escape(m.color), m.dashed ? " stroke-dasharray=\"3 3\"" : "");
+    if (m.label.empty()) continue;
+    const bool left_side = x > left + pw / 2;
+    svg += fmt::format(
+        "<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"{}\" fill=\"{}\" stroke=\"white\" stroke-width=\"3\" "
+        "paint-order=\"stroke\">{}</text>\n",
+        left_side ? x - 4 : x + 4, top + 14 + 15.0 * stacked, left_side ? "end" : "start", xml_escape(m.color),
+        xml_escape(m.label));
+    ++stacked;
   }
   svg += "</svg>\n";
   return svg;

@@ -3,6 +3,7 @@
 #include <navee/core/quant.hpp>
 #include <navee/core/thread_pool.hpp>
 #include <navee/gguf/writer.hpp>
+#include <navee/model/demo_vocabulary.hpp>
 #include <navee/model/random_llama.hpp>
 
 #include "model/random_weights.hpp"
@@ -26,8 +27,13 @@ RandomLlamaSpec random_llama_preset(std::string_view name) {
     s.name = "Vicuna-7B-shape";
     s.n_vocab = 32000, s.n_embd = 4096, s.n_layer = 32, s.n_head = 32, s.n_head_kv = 32, s.n_ff = 11008;
     s.n_ctx = 4096;
+  } else if (name == "tiny-llava") {
+    s.name = "tiny-LLaVA-1.6-Vicuna-shape";
+    s.n_embd = 128, s.n_layer = 8, s.n_head = 4, s.n_head_kv = 4, s.n_ff = 384;
+    s.type = DType::F16;
+    set_random_llama_vocabulary(s, "demo");
   } else if (name != "tiny") {
-    fail("unknown model shape '{}': expected tiny, tinyllama or vicuna7b", name);
+    fail("unknown model shape '{}': expected tiny, tiny-llava, tinyllama or vicuna7b", name);
   }
   return s;
 }
@@ -44,9 +50,21 @@ void set_random_llama_type(RandomLlamaSpec& spec, std::string_view type) {
   spec.mix_q6k = false;
 }
 
+void set_random_llama_vocabulary(RandomLlamaSpec& spec, std::string_view vocabulary) {
+  if (vocabulary == "none") {
+    spec.vocabulary = RandomVocabulary::None;
+  } else if (vocabulary == "demo") {
+    spec.vocabulary = RandomVocabulary::Demo;
+    spec.n_vocab = demo_vocabulary().size();
+  } else {
+    fail("unknown vocabulary '{}': expected none or demo", vocabulary);
+  }
+}
+
 std::string describe(const RandomLlamaSpec& s) {
   return fmt::format("{} {}{} ({} x {} blocks, {} heads / {} kv, n_ff {}, vocab {})", s.name, dtype_name(s.type),
-                     s.mix_q6k ? "+q6_K mix" : "", s.n_embd, s.n_layer, s.n_head, s.n_head_kv, s.n_ff, s.n_vocab);
+                     s.mix_q6k ? "+q6_K mix" : "", s.n_embd, s.n_layer, s.n_head, s.n_head_kv, s.n_ff, s.n_vocab) +
+         (s.vocabulary == RandomVocabulary::Demo ? ", demo vocabulary" : "");
 }
 
 uint64_t write_random_llama(const std::filesystem::path& path, const RandomLlamaSpec& s) {
@@ -66,13 +84,19 @@ uint64_t write_random_llama(const std::filesystem::path& path, const RandomLlama
   w.set_f32("llama.rope.freq_base", s.rope_freq_base);
   w.set_f32("llama.attention.layer_norm_rms_epsilon", s.rms_eps);
   w.set_u32("general.quantization_version", 2);
+  int64_t n_vocab = s.n_vocab;
+  if (s.vocabulary == RandomVocabulary::Demo) {
+    const SentencePieceVocabulary vocabulary = demo_vocabulary();
+    set_tokenizer_metadata(w, vocabulary);
+    n_vocab = vocabulary.size();
+  }
 
   const DType q6 = s.mix_q6k ? DType::Q6_K : s.type;
   const int64_t head_dim = s.n_embd / s.n_head;
   const int64_t kv_dim = head_dim * s.n_head_kv;
-  b.matrix("token_embd.weight", s.n_embd, s.n_vocab, s.type);
+  b.matrix("token_embd.weight", s.n_embd, n_vocab, s.type);
   b.norm("output_norm.weight", s.n_embd);
-  if (!s.tied_output) b.matrix("output.weight", s.n_embd, s.n_vocab, q6);
+  if (!s.tied_output) b.matrix("output.weight", s.n_embd, n_vocab, q6);
   for (int i = 0; i < s.n_layer; ++i) {
     const std::string p = fmt::format("blk.{}.", i);
     // llama.cpp's Q4_K_M keeps attn_v and ffn_down in Q6_K for part of the blocks; every other one here.

@@ -1,6 +1,6 @@
 # libFuzzer targets (NAVEE_FUZZ=ON). Every tests/fuzz/fuzz_<area>_<what>.cpp becomes its own executable in
 # <build>/fuzz/, linked against the library of its area:
-#   fuzz_gguf_*  -> navee_gguf     fuzz_osm_* -> navee_nav     fuzz_image_* -> navee_io
+#   fuzz_gguf_*  -> navee_gguf     fuzz_osm_* -> navee_nav     fuzz_image_*, fuzz_dataset_* -> navee_io
 # A target whose library does not exist (yet) is skipped with a message. scripts/run-fuzzers runs them all.
 #
 # The libraries must be instrumented too (-fsanitize=fuzzer-no-link,address,undefined); cmake/NaveeFuzz.cmake
@@ -18,10 +18,10 @@ foreach(src IN LISTS fuzz_sources)
     set(lib navee_gguf)
   elseif(name MATCHES "^fuzz_osm_")
     set(lib navee_nav)
-  elseif(name MATCHES "^fuzz_image_")
+  elseif(name MATCHES "^fuzz_(image|dataset)_")
     set(lib navee_io)
   else()
-    message(FATAL_ERROR "${src}: fuzz targets are named fuzz_gguf_*, fuzz_osm_* or fuzz_image_* "
+    message(FATAL_ERROR "${src}: fuzz targets are named fuzz_gguf_*, fuzz_osm_*, fuzz_image_* or fuzz_dataset_* "
                         "(the prefix picks the library to link)")
   endif()
   if(NOT TARGET ${lib})

@@ -21,4 +21,7 @@ struct ImageRGB8 {
   }
 };
 
+// The w x h region at (x, y), copied; the region must lie inside the image (checked, naming both sizes).
+ImageRGB8 crop_image(const ImageRGB8& image, int x, int y, int w, int h);
+
 }  // namespace navee

@@ -17,6 +17,15 @@ struct ChartSeries {
   std::string color;    // empty: taken from the palette
 };
 
+// A vertical line across the plot at x (e.g. the selected exit layer), labelled at the top. Markers that
+// share the plot stack their labels downwards so that neighbours do not overprint each other.
+struct ChartMarker {
+  double x = 0;
+  std::string label;
+  std::string color = "#444444";
+  bool dashed = true;
+};
+
 struct ChartSpec {
   std::string title;
   std::string x_label;
@@ -25,6 +34,8 @@ struct ChartSpec {
   int height = 420;
   std::optional<double> y_min, y_max;  // default: fitted to the data (with zero included for y >= 0 data)
   bool integer_x = false;              // ticks on whole numbers (layers)
+  std::string y_unit;                  // appended to y tick labels, e.g. "%"
+  std::vector<ChartMarker> x_markers;  // drawn over the series; outside the x range: left out
 };
 
 std::string svg_line_chart(const ChartSpec& spec, const std::vector<ChartSeries>& series);

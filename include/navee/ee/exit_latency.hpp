@@ -4,6 +4,8 @@
 // deployment exiting at K would.
 
 #include <navee/model/llama_model.hpp>
+#include <navee/model/llava_image.hpp>
+#include <navee/model/prompt_template.hpp>
 
 #include <cstdint>
 #include <memory>
@@ -21,15 +23,21 @@ struct ExitLatencyOptions {
   int repeats = 3;         // the median of this many runs is reported
   int n_threads = 0;
   uint64_t seed = 1;       // prompt ids are pseudo-random, reproducible
+  // A real multimodal prompt instead of random ids (bench-exits --mmproj --image; the profiler's Lat(l)):
+  // the chunks go through eval_prompt with `images` at the image markers, and n_prompt is ignored.
+  std::vector<PromptChunk> chunks;
+  std::vector<const ImageEmbedding*> images;
+  double vision_ms = 0;    // measured by the caller (vision does not depend on K); on every row
 };
 
 struct ExitLatencyRow {
   int exit_layer = 0;
+  double vision_ms = 0;     // preprocessing + vision encoder + projector, once per frame
   double prefill_ms = 0;    // whole prompt
   double decode_ms = 0;     // per decoded token
   double prefill_tokens_per_s() const { return prefill_ms > 0 ? 1000.0 * n_prompt / prefill_ms : 0; }
   double decode_tokens_per_s() const { return decode_ms > 0 ? 1000.0 / decode_ms : 0; }
-  double total_ms() const { return prefill_ms + decode_ms * n_decode; }
+  double total_ms() const { return vision_ms + prefill_ms + decode_ms * n_decode; }
   int n_prompt = 0, n_decode = 0;
 };
 
@@ -39,7 +47,12 @@ std::vector<int> quarter_exits(int n_layer);
 std::vector<ExitLatencyRow> measure_exit_latency(std::shared_ptr<const LlamaModel> model,
                                                  const ExitLatencyOptions& options, Progress* progress = nullptr);
 
-// Table for terminals: exit, share of L, prefill ms and tokens/s, decode ms/token and tokens/s, total,
+// Preprocessing + CLIP + projector of one image: the median wall time of `repeats` runs (one untimed run
+// first pages the weights in).
+double measure_vision_latency(const ClipVisionModel& clip, const ImageRGB8& image, const LlavaImageOptions& options,
+                              int repeats, int n_threads);
+
+// Table for terminals: exit, share of L, vision ms (when measured), prefill ms and tokens/s, decode ms/token and tokens/s, total,
 // saving against the full model (the last row whose exit is L, if measured).
 std::string format_exit_latency_table(const std::vector<ExitLatencyRow>& rows, int n_layer);
 // {"exits":[{"exit_layer":..,"prefill_ms":..,...}]}

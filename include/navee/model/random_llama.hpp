@@ -11,6 +11,11 @@
 
 namespace navee {
 
+// Which tokenizer metadata the file gets. None: no tokenizer.ggml.* keys (weights only, for kernels and
+// latency). Demo: the built-in demo vocabulary (model/demo_vocabulary.hpp), so that prompts tokenise and
+// `navee run` / `navee profile` work; n_vocab is then the vocabulary's size.
+enum class RandomVocabulary { None, Demo };
+
 struct RandomLlamaSpec {
   std::string name = "random-llama";
   int64_t n_vocab = 1024;
@@ -28,16 +33,22 @@ struct RandomLlamaSpec {
   // every other block, in Q6_K; the rest in `type`.
   DType type = DType::F32;
   bool mix_q6k = false;
+  RandomVocabulary vocabulary = RandomVocabulary::None;
 };
 
 // Real models' shapes: "tiny" (the fixtures' layout), "tinyllama" (TinyLlama-1.1B: 2048 x 22 blocks, 32
 // heads / 4 KV heads, n_ff 5632, vocab 32000), "vicuna7b" (Vicuna-7B / LLaVA-1.6 text: 4096 x 32, 32 / 32,
-// 11008, vocab 32000). Throws navee::Error naming the presets for an unknown name.
+// 11008, vocab 32000), "tiny-llava" (LLaVA-1.6-Vicuna's text model scaled down as the fixtures are:
+// 128 x 8 blocks, 4 heads / 4 KV heads, n_ff 384, F16, with the demo vocabulary). Throws navee::Error
+// naming the presets for an unknown name.
 RandomLlamaSpec random_llama_preset(std::string_view name);
 // Sets the weight type from ggml's names, plus "q4_k_m" (Q4_K with the Q6_K mix). Throws for unknown names.
 void set_random_llama_type(RandomLlamaSpec& spec, std::string_view type);
+// "none" or "demo"; "demo" also sets n_vocab to the demo vocabulary's size. Throws for other names.
+void set_random_llama_vocabulary(RandomLlamaSpec& spec, std::string_view vocabulary);
 
-// Writes the model (atomically) and returns its size in bytes. Throws navee::Error when a type has no
+// Writes the model (atomically) and returns its size in bytes. With a vocabulary, token_embd and output
+// have one row per piece of it, whatever spec.n_vocab says. Throws navee::Error when a type has no
 // quantizer or a dimension is not a multiple of the type's block size.
 uint64_t write_random_llama(const std::filesystem::path& path, const RandomLlamaSpec& spec);
 

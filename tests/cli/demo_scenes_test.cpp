@@ -1,0 +1,239 @@
+// The demo's generated assets, through the tools' binaries as scripts/demo runs them: navee-demo-scenes
+// writes frames and a manifest that loads cleanly against the shipped tasks, whose boxes sit on the
+// objects they label (the lit lamp in a light's box has the label's colour, a pedestrian's box holds the
+// pedestrian) and whose bytes depend only on the seed; navee-random-llama --preset tiny-llava and navee-random-mmproj make a pair that `navee run`
+// answers with, and whose vocabulary scores every shipped task.
+
+#include <navee/core/dtype.hpp>
+#include <navee/ee/task.hpp>
+#include <navee/gguf/reader.hpp>
+#include <navee/io/image_decode.hpp>
+#include <navee/io/manifest.hpp>
+#include <navee/model/tokenizer.hpp>
+
+#include "support/run_command.hpp"
+#include "support/temp_dir.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace navee {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path tool(const std::string& name) { return fs::path(NAVEE_BINARY_DIR) / "bin" / name; }
+fs::path shipped_tasks() { return fs::path(__FILE__).parent_path().parent_path().parent_path() / "config" / "tasks"; }
+
+test::CommandResult run_tool(const std::string& name, const std::vector<std::string>& args) {
+  std::string command = test::shell_quote(tool(name).string());
+  for (const auto& a : args) command += ' ' + test::shell_quote(a);
+  command += " 2>&1";
+  test::CommandResult run;
+  std::FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) {
+    ADD_FAILURE() << "popen failed for " << command;
+    return run;
+  }
+  char buffer[4096];
+  size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) run.out.append(buffer, n);
+  const int status = ::pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+std::string read_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+ManifestLoadOptions strict_against_shipped_tasks() {
+  ManifestLoadOptions o;
+  o.strict = true;
+  for (const TaskDefinition& t : load_tasks(shipped_tasks())) {
+    std::vector<std::string> labels;
+    for (const TaskLabel& l : t.labels) labels.push_back(l.name);
+    o.known_labels.emplace_back(t.id, labels);
+  }
+  return o;
+}
+
+// Mean colour of a ring inside lamp k of a housing (three lamps stacked, as the generator draws them):
+// the ring avoids the lit lamp's whitish core and the housing around the lamp.
+std::array<double, 3> lamp_colour(const ImageRGB8& image, const BoundingBox& box, int k) {
+  const double cx = box.x + box.width / 2.0, cy = box.y + box.height * (k + 0.5) / 3.0, r = box.width * 0.34;
+  std::array<double, 3> sum{};
+  int n = 0;
+  for (int y = static_cast<int>(cy - r); y <= static_cast<int>(cy + r); ++y)
+    for (int x = static_cast<int>(cx - r); x <= static_cast<int>(cx + r); ++x) {
+      const double d = std::hypot(x + 0.5 - cx, y + 0.5 - cy);
+      if (d < 0.55 * r || d > 0.85 * r) continue;
+      const uint8_t* p = image.at(x, y);
+      for (int c = 0; c < 3; ++c) sum[static_cast<size_t>(c)] += p[c];
+      ++n;
+    }
+  for (double& s : sum) s /= std::max(n, 1);
+  return sum;
+}
+
+// The share of the box's pixels for which `match` holds.
+template <typename Match>
+double share_of_pixels(const ImageRGB8& image, const BoundingBox& b, Match match) {
+  int hits = 0, n = 0;
+  for (int y = static_cast<int>(b.y); y < static_cast<int>(b.y + b.height); ++y)
+    for (int x = static_cast<int>(b.x); x < static_cast<int>(b.x + b.width); ++x) {
+      if (x < 0 || y < 0 || x >= image.width || y >= image.height) continue;
+      hits += match(image.at(x, y)) ? 1 : 0;
+      ++n;
+    }
+  return n == 0 ? 0.0 : static_cast<double>(hits) / n;
+}
+
+double brightest_channel(const std::array<double, 3>& c) { return std::max({c[0], c[1], c[2]}); }
+
+TEST(DemoScenes, ManifestLoadsAgainstTheShippedTasksAndBoxesHoldTheirLights) {
+  test::TempDir dir;
+  const auto r = run_tool("navee-demo-scenes", {"--out", (dir / "scenes").string(), "--frames", "8", "--seed", "3"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+
+  const Manifest m = load_manifest(dir / "scenes" / "manifest.jsonl", strict_against_shipped_tasks());
+  EXPECT_TRUE(m.problems.empty()) << format_problems(m.problems);
+  std::map<std::string, int> counts;
+  std::map<fs::path, ImageRGB8> images;
+  for (const ManifestRecord& rec : m.records) {
+    ++counts[rec.task + "/" + rec.label];
+    EXPECT_FALSE(rec.split_given) << rec.id << ": the loader assigns splits";
+    if (!images.count(rec.image)) images.emplace(rec.image, decode_image_file(rec.image));
+    const ImageRGB8& image = images.at(rec.image);
+    ASSERT_EQ(image.width, 640);
+    ASSERT_EQ(image.height, 360);
+    if (rec.task == "waymo_person") {
+      EXPECT_FALSE(rec.box) << rec.id << ": a frame-level record";
+      continue;
+    }
+    if (rec.task == "pedestrian") {
+      // CODA-style object record: the box holds the pedestrian (its dark blue coat) or, for "no", the
+      // traffic cone (orange).
+      ASSERT_TRUE(rec.box) << rec.id;
+      const double share = share_of_pixels(image, *rec.box, [&](const uint8_t* p) {
+        return rec.label == "yes" ? std::abs(p[0] - 48) < 10 && std::abs(p[1] - 52) < 10 && std::abs(p[2] - 72) < 10
+                                  : p[0] > 200 && p[1] > 80 && p[1] < 140 && p[2] < 70;
+      });
+      EXPECT_GT(share, 0.1) << rec.id << " (" << rec.label << ")";
+      continue;
+    }
+    ASSERT_EQ(rec.task, "traffic_light_state") << rec.id;
+    ASSERT_TRUE(rec.box) << rec.id;
+    const BoundingBox& b = *rec.box;
+    ASSERT_TRUE(b.x >= 0 && b.y >= 0 && b.x + b.width <= 640 && b.y + b.height <= 360) << rec.id;
+    // The housing is dark at its corners.
+    const uint8_t* corner = image.at(static_cast<int>(b.x) + 2, static_cast<int>(b.y) + 2);
+    EXPECT_LT(std::max({corner[0], corner[1], corner[2]}), 70) << rec.id;
+
+    const std::vector<std::string> order = {"red", "yellow", "green"};
+    for (int k = 0; k < 3; ++k) {
+      const auto c = lamp_colour(image, b, k);
+      const bool lit = rec.label == order[static_cast<size_t>(k)];
+      if (!lit) {
+        EXPECT_LT(brightest_channel(c), 110) << rec.id << " lamp " << k << " should be dark";
+        continue;
+      }
+      EXPECT_GT(brightest_channel(c), 180) << rec.id << " lamp " << k << " should be lit";
+      const bool colour_fits = k == 0   ? c[0] > 2 * c[1]
+                               : k == 1 ? c[0] > 1.5 * c[2] && c[1] > 1.5 * c[2]
+                                        : c[1] > 1.5 * c[0];
+      EXPECT_TRUE(colour_fits) << rec.id << ": lamp " << k << " is " << c[0] << "," << c[1] << "," << c[2];
+    }
+  }
+  EXPECT_EQ(images.size(), 8u);
+  EXPECT_EQ(counts["waymo_person/yes"], 4);
+  EXPECT_EQ(counts["waymo_person/no"], 4);
+  EXPECT_EQ(counts["pedestrian/yes"], 4);
+  EXPECT_EQ(counts["pedestrian/no"], 4);
+  // Lamp states are dealt out evenly: no two counts differ by more than one.
+  std::vector<int> light_counts;
+  for (const char* l : {"red", "yellow", "green", "off"}) light_counts.push_back(counts[std::string("traffic_light_state/") + l]);
+  EXPECT_LE(*std::max_element(light_counts.begin(), light_counts.end()) -
+                *std::min_element(light_counts.begin(), light_counts.end()),
+            1);
+}
+
+TEST(DemoScenes, SameSeedSameBytesOtherSeedOtherScenes) {
+  test::TempDir dir;
+  for (const auto& [name, seed] : std::vector<std::pair<std::string, std::string>>{{"a", "5"}, {"b", "5"}, {"c", "6"}}) {
+    const auto r = run_tool("navee-demo-scenes", {"--out", (dir / name).string(), "--frames", "3", "--seed", seed});
+    ASSERT_EQ(r.exit_code, 0) << r.out;
+  }
+  EXPECT_EQ(read_bytes(dir / "a" / "manifest.jsonl"), read_bytes(dir / "b" / "manifest.jsonl"));
+  EXPECT_EQ(read_bytes(dir / "a" / "frames" / "demo-0002.png"), read_bytes(dir / "b" / "frames" / "demo-0002.png"));
+  EXPECT_NE(read_bytes(dir / "a" / "frames" / "demo-0002.png"), read_bytes(dir / "c" / "frames" / "demo-0002.png"));
+}
+
+TEST(DemoScenes, BadArgumentsAreRefused) {
+  test::TempDir dir;
+  EXPECT_NE(run_tool("navee-demo-scenes", {"--out", (dir / "x").string(), "--frames", "0"}).exit_code, 0);
+  EXPECT_NE(run_tool("navee-demo-scenes", {"--frames", "2"}).exit_code, 0);  // --out is required
+}
+
+TEST(DemoModels, TinyLlavaPairAnswersAndScoresEveryShippedTask) {
+  test::TempDir dir;
+  const auto model = dir / "tiny-llava.gguf", mmproj = dir / "mmproj.gguf";
+  auto r = run_tool("navee-random-llama", {"--preset", "tiny-llava", "--out", model.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = run_tool("navee-random-mmproj", {"--preset", "tiny", "--out", mmproj.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = run_tool("navee-demo-scenes", {"--out", (dir / "scenes").string(), "--frames", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+
+  const auto file = gguf::Reader::open(model);
+  EXPECT_EQ(file->require_tensor("token_embd.weight").type, DType::F16);
+  const Tokenizer tokenizer = Tokenizer::from_gguf(*file);
+  for (const TaskDefinition& task : load_tasks(shipped_tasks())) {
+    const LabelForms forms = tokenize_labels(task, tokenizer);  // throws when two labels share a first token
+    for (const auto& tokens : forms.tokens) EXPECT_EQ(tokens.size(), 1u) << task.id;
+  }
+
+  r = test::run_navee({"run", "--model", model.string(), "--mmproj", mmproj.string(), "--image",
+                       (dir / "scenes" / "frames" / "demo-0000.png").string(), "--prompt",
+                       "What colour is the traffic light showing?", "-n", "4", "--threads", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  // The time split the demo shows.
+  for (const char* part : {"preprocessing", "vision", "prefill", "decode"})
+    EXPECT_NE(r.out.find(part), std::string::npos) << part << " missing from:\n" << r.out;
+}
+
+TEST(DemoModels, VocabularyFlagAndMmprojVariants) {
+  test::TempDir dir;
+  auto r = run_tool("navee-random-llama", {"--preset", "tiny", "--type", "f16", "--vocab", "demo", "--layers", "2",
+                                           "--out", (dir / "t.gguf").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NO_THROW(Tokenizer::from_gguf(*gguf::Reader::open(dir / "t.gguf")));
+  r = run_tool("navee-random-llama", {"--preset", "tiny", "--type", "f16", "--vocab", "none", "--layers", "2",
+                                      "--out", (dir / "n.gguf").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(gguf::Reader::open(dir / "n.gguf")->find("tokenizer.ggml.model"), nullptr);
+  EXPECT_NE(run_tool("navee-random-llama", {"--vocab", "gpt2", "--out", (dir / "x.gguf").string()}).exit_code, 0);
+
+  r = run_tool("navee-random-mmproj", {"--preset", "tiny", "--llava15", "--out", (dir / "m15.gguf").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = run_tool("navee-random-mmproj", {"--preset", "tiny", "--out", (dir / "m16.gguf").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(gguf::Reader::open(dir / "m15.gguf")->find_tensor("model.image_newline"), nullptr);
+  EXPECT_NE(gguf::Reader::open(dir / "m16.gguf")->find_tensor("model.image_newline"), nullptr);
+  EXPECT_NE(run_tool("navee-random-mmproj", {"--preset", "vit-h", "--out", (dir / "y.gguf").string()}).exit_code, 0);
+}
+
+}  // namespace
+}  // namespace navee
