@@ -27,6 +27,7 @@ struct DecoderArgs {
   int exit_layer = 0;
   int threads = 0;
   int64_t n_ctx = 0;
+  std::string numerics = "exact";
 };
 
 void add_decoder_options(CLI::App* cmd, DecoderArgs& a) {
@@ -35,11 +36,13 @@ void add_decoder_options(CLI::App* cmd, DecoderArgs& a) {
   cmd->add_option("--exit-layer", a.exit_layer, "run only the first K blocks (0 or absent: all)");
   cmd->add_option("--threads,-t", a.threads, "worker threads (0: all cores)");
   cmd->add_option("--ctx", a.n_ctx, "KV cache positions (0: enough for the prompt and output)");
+  cmd->add_option("--numerics", a.numerics, kNumericsHelp);
 }
 
 DecoderSession open_session(const DecoderArgs& a, int64_t n_positions) {
+  const Numerics numerics = parse_numerics(a.numerics);  // before loading: a typo costs nothing
   return open_exit_session(LlamaModel::load(a.model), a.model, a.exit_layer, a.n_ctx > 0 ? a.n_ctx : n_positions,
-                           a.threads);
+                           a.threads, numerics);
 }
 
 void run_logits(const DecoderArgs& a, const std::string& out, const std::string& dump_dir) {

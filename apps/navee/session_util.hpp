@@ -12,6 +12,12 @@ namespace navee::cli {
 
 // exit_layer 0 means all blocks; anything outside 0 .. n_layer is refused naming the model file.
 DecoderSession open_exit_session(std::shared_ptr<const LlamaModel> model, const std::string& model_path,
-                                 int exit_layer, int64_t n_ctx, int threads);
+                                 int exit_layer, int64_t n_ctx, int threads, Numerics numerics = Numerics::Exact);
+
+// The --numerics values: "exact" (default) and "llama.cpp" (round inside attention as llama.cpp's CPU
+// backend does; docs/numerics.md). Anything else is refused, listing both.
+inline constexpr const char* kNumericsHelp =
+    "exact (default) | llama.cpp: round inside attention as llama.cpp's CPU backend does (slower; docs/numerics.md)";
+Numerics parse_numerics(const std::string& name);
 
 }  // namespace navee::cli

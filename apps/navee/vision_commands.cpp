@@ -68,15 +68,17 @@ void run_embed_image(const VisionArgs& a, const std::string& out, const std::str
 struct TextArgs {
   std::string model;
   int exit_layer = 0;
+  std::string numerics = "exact";
 };
 
 DecoderSession open_session(const TextArgs& t, std::shared_ptr<const LlamaModel> model, int64_t n_positions,
                             int threads) {
-  return open_exit_session(std::move(model), t.model, t.exit_layer, n_positions, threads);
+  return open_exit_session(std::move(model), t.model, t.exit_layer, n_positions, threads, parse_numerics(t.numerics));
 }
 
 void run_mm_logits(const VisionArgs& a, const TextArgs& t, const std::string& prefix_file, const std::string& suffix_file,
                    const std::string& out, const std::string& dump_dir) {
+  parse_numerics(t.numerics);  // refuse a bad value before loading anything
   auto model = LlamaModel::load(t.model);
   const auto clip = ClipVisionModel::load(a.mmproj);
   check_vision_fits_text(*clip, *model);
@@ -111,6 +113,7 @@ struct RunArgs {
 };
 
 void run_run(const VisionArgs& a, const TextArgs& t, const RunArgs& r) {
+  parse_numerics(t.numerics);  // refuse a bad value before loading anything
   const auto template_kind = prompt_template_from_name(r.template_name);
   if (!template_kind) fail("--template '{}': expected vicuna, mistral or raw", r.template_name);
   if (r.n_predict < 0) fail("-n {} must be >= 0", r.n_predict);
@@ -178,6 +181,7 @@ void register_mm_logits(CLI::App& app) {
   cmd->add_option("--suffix-tokens", (*files)[1], "token ids after the image")->required();
   cmd->add_option("--out,-o", (*files)[2], "output: [n_suffix][n_vocab] float32")->required();
   cmd->add_option("--exit-layer", t->exit_layer, "run only the first K blocks, for the whole sequence");
+  cmd->add_option("--numerics", t->numerics, kNumericsHelp);
   cmd->add_option("--dump-layers", (*files)[3], "directory for suffix_l_out_I.f32 ([n_suffix][n_embd] after block I)");
   cmd->callback([a, t, files] { run_mm_logits(*a, *t, (*files)[0], (*files)[1], (*files)[2], (*files)[3]); });
 }
@@ -192,6 +196,7 @@ void register_run(CLI::App& app) {
   cmd->add_option("--prompt,-p", r->prompt, "the question; <image> marks the image (default: before the text)");
   cmd->add_option("--template", r->template_name, "vicuna | mistral | raw")->capture_default_str();
   cmd->add_option("--exit-layer", t->exit_layer, "run only the first K blocks");
+  cmd->add_option("--numerics", t->numerics, kNumericsHelp);
   cmd->add_option("-n,--n-predict", r->n_predict, "most tokens to generate")->capture_default_str();
   cmd->callback([a, t, r] { run_run(*a, *t, *r); });
 }

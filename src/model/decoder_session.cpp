@@ -19,6 +19,16 @@ void ensure(std::vector<float>& v, size_t n) {
   if (v.size() < n) v.resize(n);
 }
 
+// W · x. LlamaCpp numerics sum F16 products in llama.cpp's order (tinyBLAS); the rest is shared.
+void product(Numerics numerics, const WeightMatrix& w, const float* x, int64_t n, float* out, int64_t out_stride,
+             ThreadPool& pool) {
+  if (numerics == Numerics::LlamaCpp && w.type == DType::F16 && w.cols % 16 == 0) {
+    matmul_f16_llamacpp(w, x, n, out, out_stride, pool);
+  } else {
+    matmul(w, x, n, out, out_stride, pool);
+  }
+}
+
 void round_to_f16(float* x, int64_t n) {
   for (int64_t i = 0; i < n; ++i) x[i] = f16_to_f32(f32_to_f16(x[i]));
 }
@@ -26,7 +36,7 @@ void round_to_f16(float* x, int64_t n) {
 }  // namespace
 
 DecoderSession::DecoderSession(std::shared_ptr<const LlamaModel> model, const SessionOptions& options)
-    : model_(std::move(model)), pool_(options.n_threads) {
+    : model_(std::move(model)), pool_(options.n_threads), numerics_(options.numerics) {
   const auto& hp = model_->hparams();
   max_depth_ = options.max_depth == 0 ? hp.n_layer : options.max_depth;
   if (max_depth_ < 1 || max_depth_ > hp.n_layer)
@@ -147,9 +157,9 @@ void DecoderSession::run_block(int layer, std::vector<float>& x, int64_t n, int6
     rms_norm(x.data() + t * n_embd, b.attn_norm.data, n_embd, hp.rms_eps, xn_.data() + t * n_embd);
   float* k_rows = k_cache_[static_cast<size_t>(layer)].get() + pos0 * kv_dim;
   float* v_rows = v_cache_[static_cast<size_t>(layer)].get() + pos0 * kv_dim;
-  matmul(b.wq, xn_.data(), n, q_.data(), q_dim, pool_);
-  matmul(b.wk, xn_.data(), n, k_rows, kv_dim, pool_);
-  matmul(b.wv, xn_.data(), n, v_rows, kv_dim, pool_);
+  product(numerics_, b.wq, xn_.data(), n, q_.data(), q_dim, pool_);
+  product(numerics_, b.wk, xn_.data(), n, k_rows, kv_dim, pool_);
+  product(numerics_, b.wv, xn_.data(), n, v_rows, kv_dim, pool_);
   for (int64_t t = 0; t < n; ++t) {
     rope(q_.data() + t * q_dim, hp.n_head, hp.head_dim, pos0 + t, hp.rope);
     rope(k_rows + t * kv_dim, hp.n_head_kv, hp.head_dim, pos0 + t, hp.rope);
@@ -159,28 +169,52 @@ void DecoderSession::run_block(int layer, std::vector<float>& x, int64_t n, int6
   round_to_f16(k_rows, n * kv_dim);
   round_to_f16(v_rows, n * kv_dim);
   kv_len_[static_cast<size_t>(layer)] = pos0 + n;
-  AttentionShape shape;
-  shape.n_q = n;
-  shape.pos0 = pos0;
-  shape.n_kv = pos0 + n;
-  shape.n_heads = hp.n_head;
-  shape.n_kv_heads = hp.n_head_kv;
-  shape.head_dim = hp.head_dim;
-  shape.scale = 1.0f / std::sqrt(static_cast<float>(hp.head_dim));
-  attention(q_.data(), k_cache_[static_cast<size_t>(layer)].get(), v_cache_[static_cast<size_t>(layer)].get(),
-            attn_.data(), shape, pool_);
+  run_attention(layer, n, pos0);
   // Wo · attn, added to the residual.
-  matmul(b.wo, attn_.data(), n, xn_.data(), n_embd, pool_);
+  product(numerics_, b.wo, attn_.data(), n, xn_.data(), n_embd, pool_);
   add(x.data(), xn_.data(), n * n_embd, x.data());
 
   // Feed-forward (SwiGLU).
   for (int64_t t = 0; t < n; ++t)
     rms_norm(x.data() + t * n_embd, b.ffn_norm.data, n_embd, hp.rms_eps, xn_.data() + t * n_embd);
-  matmul(b.w_gate, xn_.data(), n, gate_.data(), hp.n_ff, pool_);
-  matmul(b.w_up, xn_.data(), n, up_.data(), hp.n_ff, pool_);
-  swiglu(gate_.data(), up_.data(), n * hp.n_ff, gate_.data());
-  matmul(b.w_down, gate_.data(), n, xn_.data(), n_embd, pool_);
+  product(numerics_, b.w_gate, xn_.data(), n, gate_.data(), hp.n_ff, pool_);
+  product(numerics_, b.w_up, xn_.data(), n, up_.data(), hp.n_ff, pool_);
+  if (numerics_ == Numerics::LlamaCpp) {
+    swiglu_llamacpp(gate_.data(), up_.data(), n * hp.n_ff, gate_.data());
+  } else {
+    swiglu(gate_.data(), up_.data(), n * hp.n_ff, gate_.data());
+  }
+  product(numerics_, b.w_down, gate_.data(), n, xn_.data(), n_embd, pool_);
   add(x.data(), xn_.data(), n * n_embd, x.data());
+}
+
+void DecoderSession::run_attention(int layer, int64_t n, int64_t pos0) {
+  const auto& hp = model_->hparams();
+  const float* k = k_cache_[static_cast<size_t>(layer)].get();
+  const float* v = v_cache_[static_cast<size_t>(layer)].get();
+  AttentionShape shape;
+  shape.n_heads = hp.n_head;
+  shape.n_kv_heads = hp.n_head_kv;
+  shape.head_dim = hp.head_dim;
+  shape.scale = 1.0f / std::sqrt(static_cast<float>(hp.head_dim));
+  if (numerics_ == Numerics::Exact) {
+    shape.n_q = n;
+    shape.pos0 = pos0;
+    shape.n_kv = pos0 + n;
+    attention(q_.data(), k, v, attn_.data(), shape, pool_);
+    return;
+  }
+  // llama.cpp splits a batch into ubatches of n_ubatch (default 512) rows and picks its attention
+  // algorithm per ubatch by the ubatch's size; the rest of a block is row-wise, so splitting only the
+  // attention call reproduces it.
+  constexpr int64_t kUbatch = 512;
+  const int64_t q_dim = int64_t{hp.n_head} * hp.head_dim;
+  for (int64_t b = 0; b < n; b += kUbatch) {
+    shape.n_q = std::min(kUbatch, n - b);
+    shape.pos0 = pos0 + b;
+    shape.n_kv = shape.pos0 + shape.n_q;
+    attention_llamacpp(q_.data() + b * q_dim, k, v, attn_.data() + b * q_dim, shape, pool_);
+  }
 }
 
 std::vector<float> DecoderSession::head(std::span<const float> residual, int64_t n_rows,
@@ -194,7 +228,7 @@ std::vector<float> DecoderSession::head(std::span<const float> residual, int64_t
              normed.data() + t * n_embd);
   if (token_ids.empty()) {
     std::vector<float> logits(static_cast<size_t>(n_rows * model_->n_vocab()));
-    matmul(model_->output(), normed.data(), n_rows, logits.data(), model_->n_vocab(), pool_);
+    product(numerics_, model_->output(), normed.data(), n_rows, logits.data(), model_->n_vocab(), pool_);
     return logits;
   }
   for (size_t i = 0; i < token_ids.size(); ++i)

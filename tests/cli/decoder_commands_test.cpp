@@ -52,6 +52,35 @@ TEST(LogitsCommand, WritesLogitsAndLayerDumpsLikeTheGoldenFiles) {
   EXPECT_FALSE(std::filesystem::exists(dir / "layers" / "l_out_4.f32"));
 }
 
+TEST(LogitsCommand, LlamaCppNumericsComeCloserToTheReference) {
+  NAVEE_REQUIRE_SHARED("golden/text/tiny-llava-text-f16");
+  const auto golden = shared_path("golden/text/tiny-llava-text-f16");
+  test::TempDir dir;
+  const auto n = static_cast<int64_t>(test::read_ids_file(golden / "tokens.txt").size());
+  const auto want = test::read_f32_file(golden / "logits.f32");
+  double max_abs[2] = {0, 0};
+  for (int i = 0; i < 2; ++i) {
+    const auto out = dir / ("out" + std::to_string(i) + ".f32");
+    const auto r = run_navee({"logits", "--model", model_path("tiny-llava-text-f16"), "--tokens-file",
+                              (golden / "tokens.txt").string(), "--out", out.string(), "--threads", "2", "--numerics",
+                              i == 0 ? "exact" : "llama.cpp"});
+    ASSERT_EQ(r.exit_code, 0) << r.out;
+    max_abs[i] = test::expect_close(test::read_f32_file(out), want, n, test::golden_tolerance("f16"), "logits").max_abs;
+  }
+  // Measured 0.0122 exact, 0.0075 llama.cpp numerics.
+  EXPECT_LT(max_abs[1], max_abs[0]);
+}
+
+TEST(GenerateCommand, LlamaCppNumericsContinueLikeTheReference) {
+  NAVEE_REQUIRE_SHARED("golden/exit/tiny-llama-f32-k2");
+  const auto golden = shared_path("golden/exit/tiny-llama-f32-k2");
+  const auto r = run_navee({"generate", "-m", model_path("tiny-llama-f32"), "--tokens-file",
+                            (golden / "tokens.txt").string(), "-n", "16", "--exit-layer", "2", "--numerics", "llama.cpp"},
+                           test::Stderr::Drop);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(trim(r.out), trim(read_text(golden / "greedy.txt")));
+}
+
 TEST(LogitsCommand, ExitLayerMatchesTheTruncatedModel) {
   NAVEE_REQUIRE_SHARED("golden/exit/tiny-llama-q4_k_m-k3");
   const auto golden = shared_path("golden/exit/tiny-llama-q4_k_m-k3");
@@ -118,6 +147,13 @@ TEST(DecoderCommands, BadInputsGetClearErrors) {
     EXPECT_NE(r.exit_code, 0);
     EXPECT_NE(r.out.find("--exit-layer 5"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("4 blocks"), std::string::npos) << r.out;
+  }
+  {
+    const auto r = run_navee({"logits", "-m", model_path("tiny-llama-f32"), "--tokens-file", (dir / "ok.txt").string(),
+                              "--out", (dir / "o.f32").string(), "--numerics", "f16"});
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.out.find("--numerics 'f16'"), std::string::npos) << r.out;
+    EXPECT_FALSE(std::filesystem::exists(dir / "o.f32"));
   }
   {
     const auto r = run_navee({"logits", "-m", (dir / "missing.gguf").string(), "--tokens-file",

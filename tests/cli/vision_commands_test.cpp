@@ -72,6 +72,23 @@ TEST(MmLogitsCommand, WritesSuffixLogitsAndLayersAndHonoursTheExit) {
   EXPECT_GT(test::compare_rows(k3, test::read_f32_file(dir / "full.f32"), n).max_abs, 0.1);
 }
 
+TEST(MmLogitsCommand, LlamaCppNumericsMeetTheF16Tolerance) {
+  NAVEE_REQUIRE_SHARED("golden/anyres/tile336");
+  test::TempDir dir;
+  const auto golden = shared_path("golden/anyres/tile336");
+  const auto r = run_navee({"mm-logits", "-m", fixture("tiny-llava-text-f16.gguf"), "--mmproj",
+                            fixture("tiny-llava16-mmproj-f16.gguf"), "--image",
+                            shared_path("fixtures/images/tile336.png").string(), "--prefix-tokens",
+                            shared_path("golden/anyres/prefix_tokens.txt").string(), "--suffix-tokens",
+                            shared_path("golden/anyres/suffix_tokens.txt").string(), "--out", (dir / "o.f32").string(),
+                            "--numerics", "llama.cpp", "--threads", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto n = static_cast<int64_t>(test::read_ids_file(shared_path("golden/anyres/suffix_tokens.txt")).size());
+  // golden/README's F16 tolerance (measured 0.012 max abs; tests/vision/llava_pipeline_test.cpp).
+  test::expect_close(test::read_f32_file(dir / "o.f32"), test::read_f32_file(golden / "suffix_logits.f32"), n,
+                     {0.02, 0.99999, 1.0}, "mm-logits --numerics llama.cpp");
+}
+
 TEST(RunCommand, AnswersAndReportsTheTimeSplit) {
   NAVEE_REQUIRE_SHARED("fixtures/images/portrait450x1000.jpg");
   const auto r = run_navee({"run", "-m", fixture("tiny-llava-text-f16.gguf"), "--mmproj",
@@ -97,6 +114,11 @@ TEST(VisionCommands, BadInputsGetClearErrors) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.out.find("256"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("128"), std::string::npos) << r.out;
+  r = run_navee({"run", "-m", fixture("tiny-llava-text-f16.gguf"), "--mmproj", fixture("tiny-llava16-mmproj-f16.gguf"),
+                 "--image", shared_path("fixtures/images/tile336.png").string(), "--numerics", "fast"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("'fast'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("llama.cpp"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -2,13 +2,17 @@
 // visible position returns v, the causal mask, the GQA head mapping), then every SIMD path and thread
 // count against the reference.
 
+#include <navee/core/dtype.hpp>
 #include <navee/core/error.hpp>
 #include <navee/core/thread_pool.hpp>
 #include <navee/kernels/ops.hpp>
 
+#include "kernels/attention_llamacpp_rows.hpp"
 #include "ops_test_util.hpp"
 
+#include <bit>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -177,6 +181,232 @@ TEST(Attention, RejectsInconsistentShapes) {
   EXPECT_THROW(call({-1, 0, 1, 4, 4, 8, 1.0f}), Error);
   EXPECT_THROW(call({1, 0, 1, 4, 4, 0, 1.0f}), Error);
   EXPECT_NO_THROW(call({0, 3, 3, 4, 4, 8, 1.0f}));      // nothing to do
+}
+
+// ---- attention_llamacpp: ggml's CPU flash attention over an f16 KV cache (docs/numerics.md).
+
+float f16_round(float x) { return f16_to_f32(f32_to_f16(x)); }
+
+// The kernel reads K/V as f16 values, as the decoder's cache holds them.
+Case make_f16_case(int64_t n_q, int64_t pos0, int64_t n_kv, int n_heads, int n_kv_heads, int head_dim, uint32_t seed) {
+  Case c = make_case(n_q, pos0, n_kv, n_heads, n_kv_heads, head_dim, seed);
+  for (auto& x : c.k) x = f16_round(x);
+  for (auto& x : c.v) x = f16_round(x);
+  return c;
+}
+
+std::vector<float> run_llamacpp(const Case& c, ThreadPool& pool) {
+  std::vector<float> out(static_cast<size_t>(c.s.n_q * c.s.n_heads * c.s.head_dim), -123.0f);
+  attention_llamacpp(c.q.data(), c.k.data(), c.v.data(), out.data(), c.s, pool);
+  return out;
+}
+
+// ggml_compute_forward_flash_attn_ext_f16_one_chunk written out from ggml's description, one query and
+// head at a time, with the accumulator stored as f16 bits: q rounded to f16; s = (float)(sum in double of
+// the f16 products) * scale; on a new maximum the accumulator is scaled by expf(M_old - M) and stored as
+// f16, else vs = expf(s - M); acc = f16(fma(v, vs, acc)); S = fma(S, ms, vs); out = acc * (1/S).
+std::vector<float> ggml_one_chunk(const Case& c) {
+  const AttentionShape& s = c.s;
+  const int64_t hd = s.head_dim;
+  std::vector<float> out(static_cast<size_t>(s.n_q * s.n_heads * hd));
+  for (int64_t i = 0; i < s.n_q; ++i) {
+    for (int64_t h = 0; h < s.n_heads; ++h) {
+      const int64_t g = h / (s.n_heads / s.n_kv_heads);
+      const float* q = c.q.data() + (i * s.n_heads + h) * hd;
+      std::vector<uint16_t> q16(static_cast<size_t>(hd)), acc(static_cast<size_t>(hd), 0);
+      for (int64_t d = 0; d < hd; ++d) q16[static_cast<size_t>(d)] = f32_to_f16(q[d]);
+      float m = -std::numeric_limits<float>::infinity();
+      float sum = 0.0f;
+      for (int64_t j = 0; j < s.pos0 + i + 1; ++j) {
+        const float* k = c.k.data() + (j * s.n_kv_heads + g) * hd;
+        const float* v = c.v.data() + (j * s.n_kv_heads + g) * hd;
+        double dot = 0.0;
+        for (int64_t d = 0; d < hd; ++d) dot += static_cast<double>(k[d] * f16_to_f32(q16[static_cast<size_t>(d)]));
+        const float score = static_cast<float>(dot) * s.scale;
+        float ms = 1.0f;
+        float vs = 1.0f;
+        if (score > m) {
+          const float m_old = m;
+          m = score;
+          ms = std::exp(m_old - m);
+          for (auto& a : acc) a = f32_to_f16(f16_to_f32(a) * ms);
+        } else {
+          vs = std::exp(score - m);
+        }
+        for (int64_t d = 0; d < hd; ++d)
+          acc[static_cast<size_t>(d)] = f32_to_f16(std::fma(v[d], vs, f16_to_f32(acc[static_cast<size_t>(d)])));
+        sum = std::fma(sum, ms, vs);
+      }
+      for (int64_t d = 0; d < hd; ++d)
+        out[static_cast<size_t>((i * s.n_heads + h) * hd + d)] = f16_to_f32(acc[static_cast<size_t>(d)]) * (1.0f / sum);
+    }
+  }
+  return out;
+}
+
+TEST(AttentionLlamaCpp, ShortUbatchesAreGgmlsPerQueryF16Accumulator) {
+  ThreadPool pool(2);
+  uint32_t seed = 300;
+  // Fewer than 64 queries, up to 600 positions: the f16 running sum matters.
+  const Config configs[] = {{1, 0, 1, 4, 4, 64}, {13, 7, 20, 8, 2, 128}, {13, 2, 15, 8, 2, 7},
+                            {14, 586, 600, 4, 4, 32}, {1, 543, 544, 8, 1, 128}, {63, 1, 64, 4, 2, 32}};
+  for (const Config& cfg : configs) {
+    const Case c = make_f16_case(cfg.n_q, cfg.pos0, cfg.n_kv, cfg.n_heads, cfg.n_kv_heads, cfg.head_dim, seed += 10);
+    for (Isa isa : {Isa::Scalar, best_isa()}) {
+      IsaGuard guard(isa);
+      EXPECT_EQ(run_llamacpp(c, pool), ggml_one_chunk(c)) << isa_name(isa) << " " << label(c.s);
+    }
+    // An f16 accumulator's error, not a different function: the running sum (up to ~S times larger than
+    // the output) keeps 11 bits, so over hundreds of positions the output drifts by a few 1e-3 (measured
+    // at most 3.5e-3 on these cases for outputs of size ~0.3).
+    test::expect_all_close(run_llamacpp(c, pool), oracle(c), 0.0, 8e-3, "vs oracle " + label(c.s));
+  }
+}
+
+TEST(AttentionLlamaCpp, LongUbatchesAreTiledF32CloseToTheOracle) {
+  ThreadPool pool(2);
+  uint32_t seed = 400;
+  // 64 queries or more: ggml's tiled f32 path; tile edges (64 positions) fall mid-row.
+  const Config configs[] = {{64, 0, 64, 4, 4, 32}, {100, 30, 130, 8, 2, 64}, {70, 200, 270, 4, 1, 80}};
+  for (const Config& cfg : configs) {
+    const Case c = make_f16_case(cfg.n_q, cfg.pos0, cfg.n_kv, cfg.n_heads, cfg.n_kv_heads, cfg.head_dim, seed += 10);
+    test::expect_all_close(run_llamacpp(c, pool), oracle(c), 2e-5, 2e-6, "tiled " + label(c.s));
+  }
+}
+
+TEST(AttentionLlamaCpp, IsaAndThreadCountDoNotChangeTheBits) {
+  ThreadPool one(1);
+  ThreadPool three(3);
+  uint32_t seed = 500;
+  const Config configs[] = {{13, 30, 43, 8, 1, 80}, {70, 30, 100, 4, 2, 64}, {130, 0, 130, 4, 4, 32}};
+  for (const Config& cfg : configs) {
+    const Case c = make_f16_case(cfg.n_q, cfg.pos0, cfg.n_kv, cfg.n_heads, cfg.n_kv_heads, cfg.head_dim, seed += 10);
+    std::vector<float> want;
+    {
+      IsaGuard scalar(Isa::Scalar);
+      want = run_llamacpp(c, one);
+    }
+    for (Isa isa : test::simd_isas()) {
+      IsaGuard g(isa);
+      EXPECT_EQ(run_llamacpp(c, three), want) << isa_name(isa) << " " << label(c.s);
+    }
+  }
+}
+
+TEST(AttentionLlamaCpp, EncoderModeSeesEveryPosition) {
+  ThreadPool pool(2);
+  for (int64_t n_q : {5, 70}) {
+    Case c = make_f16_case(n_q, 0, n_q, 4, 4, 32, 77);
+    c.s.causal = false;
+    const std::vector<float> all = run_llamacpp(c, pool);
+    // Changing the last position's V changes the first query's output only when it can see it.
+    for (int d = 0; d < 32; ++d) c.v[static_cast<size_t>(((n_q - 1) * 4) * 32 + d)] = 4.0f;
+    EXPECT_NE(run_llamacpp(c, pool)[0], all[0]) << n_q;
+  }
+}
+
+TEST(AttentionLlamaCpp, FastF16RoundingEqualsTheConversion) {
+  std::vector<attention_detail::LlamaCppRows> tables{attention_detail::llamacpp_rows_portable()};
+#if defined(__x86_64__)
+  if (isa_supported(Isa::Avx2)) tables.push_back(attention_detail::llamacpp_rows_avx2());
+#endif
+  for (const auto& t : tables) {
+    // Every 257th bit pattern (all exponents, mantissas with every low-bit phase) plus exact f16 ties.
+    for (uint64_t u = 0; u <= 0xFFFFFFFFull; u += 257) {
+      const float x = std::bit_cast<float>(static_cast<uint32_t>(u));
+      if (std::isnan(x)) continue;
+      ASSERT_EQ(std::bit_cast<uint32_t>(t.round_f16(x)), std::bit_cast<uint32_t>(f16_round(x))) << x;
+    }
+    for (uint32_t h = 0; h < 0x7C00; ++h) {  // halfway between consecutive f16 values, both signs
+      const float a = f16_to_f32(static_cast<uint16_t>(h));
+      const float mid = static_cast<float>((static_cast<double>(a) + f16_to_f32(static_cast<uint16_t>(h + 1))) / 2);
+      for (float x : {mid, -mid, std::nextafter(mid, 0.0f), std::nextafter(mid, 1e9f)})
+        ASSERT_EQ(std::bit_cast<uint32_t>(t.round_f16(x)), std::bit_cast<uint32_t>(f16_round(x))) << x;
+    }
+  }
+}
+
+TEST(SwigluLlamaCpp, IsSiluTimesUpToTheLastBitsOnEveryIsa) {
+  // Gates over the whole useful range, including lanes beyond the polynomial's vectorized range
+  // (|x| > 87: exp(-x) overflows or vanishes).
+  std::vector<float> gate = test::random_floats(1000, 11, -12.0f, 12.0f);
+  gate[3] = -100.0f;
+  gate[500] = 95.0f;
+  gate[999] = 0.0f;
+  const std::vector<float> up = test::random_floats(1000, 12);
+  std::vector<float> want;
+  {
+    IsaGuard scalar(Isa::Scalar);
+    want.resize(gate.size());
+    swiglu_llamacpp(gate.data(), up.data(), static_cast<int64_t>(gate.size()), want.data());
+  }
+  for (size_t i = 0; i < gate.size(); ++i) {
+    const double x = gate[i];
+    const double exact = x / (1.0 + std::exp(-x)) * up[i];
+    EXPECT_NEAR(want[i], exact, 2e-6 * std::fabs(exact) + 1e-30) << "x=" << x;
+  }
+  for (Isa isa : test::simd_isas()) {
+    IsaGuard g(isa);
+    std::vector<float> got = gate;  // in place, as the decoder calls it
+    swiglu_llamacpp(got.data(), up.data(), static_cast<int64_t>(got.size()), got.data());
+    EXPECT_EQ(got, want) << isa_name(isa);
+  }
+}
+
+// llamafile tinyBLAS's F16 x F16 order written out: 16 lanes, lane l an FMA chain over columns l + 16i,
+// then _mm512_reduce_add_ps (halves, quarters, (0+2) + (1+3)).
+float tinyblas_dot(const std::vector<uint16_t>& w, int64_t r, const std::vector<float>& x, int64_t t, int64_t cols) {
+  float acc[16] = {};
+  for (int64_t c = 0; c < cols; ++c) {
+    const float a = f16_to_f32(w[static_cast<size_t>(r * cols + c)]);
+    const float b = f16_round(x[static_cast<size_t>(t * cols + c)]);
+    acc[c % 16] = std::fma(a, b, acc[c % 16]);
+  }
+  float h[8], q[4];
+  for (int i = 0; i < 8; ++i) h[i] = acc[i + 8] + acc[i];
+  for (int i = 0; i < 4; ++i) q[i] = h[i + 4] + h[i];
+  return (q[0] + q[2]) + (q[1] + q[3]);
+}
+
+TEST(MatmulF16LlamaCpp, SumsInTinyBlasOrderOnEveryIsa) {
+  const int64_t rows = 37, cols = 96, n_tok = 5;
+  std::vector<uint16_t> w(static_cast<size_t>(rows * cols));
+  const std::vector<float> wf = test::random_floats(rows * cols, 31);
+  for (size_t i = 0; i < w.size(); ++i) w[i] = f32_to_f16(wf[i]);
+  w[5] = 0x0001;  // a subnormal half weight
+  w[6] = 0x8123;
+  const std::vector<float> x = test::random_floats(n_tok * cols, 32);
+  const WeightMatrix m{DType::F16, reinterpret_cast<const std::byte*>(w.data()), rows, cols};
+  std::vector<float> want(static_cast<size_t>(rows * n_tok));
+  for (int64_t t = 0; t < n_tok; ++t)
+    for (int64_t r = 0; r < rows; ++r) want[static_cast<size_t>(t * rows + r)] = tinyblas_dot(w, r, x, t, cols);
+  ThreadPool pool(3);
+  for (Isa isa : {Isa::Scalar, best_isa()}) {
+    IsaGuard g(isa);
+    std::vector<float> got(want.size(), -1.0f);
+    matmul_f16_llamacpp(m, x.data(), n_tok, got.data(), rows, pool);
+    EXPECT_EQ(got, want) << isa_name(isa);
+    // The same products as matmul(), summed in another order.
+    std::vector<float> plain(want.size());
+    matmul(m, x.data(), n_tok, plain.data(), rows, pool);
+    test::expect_all_close(got, plain, 1e-5, 1e-5, "vs matmul");
+  }
+  const WeightMatrix odd{DType::F16, reinterpret_cast<const std::byte*>(w.data()), 1, 40};
+  std::vector<float> out(8);
+  EXPECT_THROW(matmul_f16_llamacpp(odd, x.data(), 1, out.data(), 1, pool), Error);  // cols not a multiple of 16
+  const WeightMatrix f32{DType::F32, reinterpret_cast<const std::byte*>(wf.data()), 1, 96};
+  EXPECT_THROW(matmul_f16_llamacpp(f32, x.data(), 1, out.data(), 1, pool), Error);
+}
+
+TEST(AttentionLlamaCpp, RejectsInconsistentShapes) {
+  ThreadPool pool(1);
+  std::vector<float> buf(1 << 16);
+  auto call = [&](AttentionShape s) { attention_llamacpp(buf.data(), buf.data(), buf.data(), buf.data(), s, pool); };
+  EXPECT_THROW(call({1, 5, 5, 4, 4, 8, 1.0f}), Error);
+  EXPECT_THROW(call({1, 0, 1, 6, 4, 8, 1.0f}), Error);
+  EXPECT_THROW(call({1, 0, 1, 4, 4, 512, 1.0f}), Error);  // head_dim beyond the kernel's buffers
+  EXPECT_THROW(call({-1, 0, 1, 4, 4, 8, 1.0f}), Error);
+  EXPECT_NO_THROW(call({0, 3, 3, 4, 4, 8, 1.0f}));
 }
 
 }  // namespace

@@ -46,49 +46,70 @@ TEST_P(AnyresPipeline, PackedRowsAndSuffixLogitsMatchTheReference) {
   check_vision_fits_text(*mmproj, *model);
   const auto prefix = read_ids_file(shared_path("golden/anyres/prefix_tokens.txt"));
   const auto suffix = read_ids_file(shared_path("golden/anyres/suffix_tokens.txt"));
+  const auto n = static_cast<int64_t>(suffix.size());
+  const auto want_logits = read_f32_file(dir / "suffix_logits.f32");
   SessionOptions o;
   o.n_ctx = static_cast<int64_t>(prefix.size() + suffix.size()) + e.n_rows;
   o.n_threads = 2;
-  DecoderSession s(model, o);
   EvalRequest quiet;
   quiet.logits = LogitsFor::None;
-  s.eval_tokens(prefix, quiet);
-  s.eval_embeddings(e.rows, e.n_rows, quiet);
-  std::vector<std::vector<float>> layers;
-  const LayerObserver keep = [&](int, std::span<const float> r, int64_t) { layers.emplace_back(r.begin(), r.end()); };
-  EvalRequest all;
-  all.logits = LogitsFor::All;
-  all.observer = &keep;
-  const auto logits = s.eval_tokens(suffix, all);
-  const auto n = static_cast<int64_t>(suffix.size());
-  // KNOWN GAP (see the issue notes): over these ~2000-position sequences our suffix logits sit 0.1-0.57
-  // max abs from the reference (cosine >= 0.998), even when fed the reference's own packed rows; the gap
-  // opens in block 0's attention over the long context, while 50-token text prompts agree to 0.012.
-  // The bound below is the measured regression bound, not golden/README's F16 tolerance.
-  const test::Tolerance kMeasured{0.6, 0.998, 0.8};
-  const auto c = test::expect_close(logits, read_f32_file(dir / "suffix_logits.f32"), n, kMeasured, image + " suffix logits");
-  std::printf("[ info ] %s suffix logits vs reference: %s\n", image.c_str(), test::describe(c).c_str());
+  struct Run {
+    std::vector<float> logits;
+    std::vector<std::vector<float>> layers;
+  };
+  auto run = [&](const SessionOptions& opt, int exit_layer) {
+    DecoderSession s(model, opt);
+    s.eval_tokens(prefix, quiet);
+    s.eval_embeddings(e.rows, e.n_rows, quiet);
+    Run r;
+    const LayerObserver keep = [&](int, std::span<const float> x, int64_t) { r.layers.emplace_back(x.begin(), x.end()); };
+    EvalRequest all;
+    all.exit_layer = exit_layer;
+    all.logits = LogitsFor::All;
+    all.observer = &keep;
+    r.logits = s.eval_tokens(suffix, all);
+    return r;
+  };
+
+  // Exact numerics (f32 attention): over these ~2000-position sequences the suffix logits sit 0.10-0.57
+  // max abs from the reference (cosine >= 0.998; measured 0.569 square672, 0.378 road1280x720, 0.298
+  // portrait450x1000, 0.100 tile336), because llama.cpp sums attention's V in an f16 buffer for
+  // short ubatches (docs/numerics.md). The bound below is that measured regression bound.
+  {
+    const test::Tolerance kMeasured{0.6, 0.998, 0.8};
+    const Run r = run(o, 0);
+    const auto c = test::expect_close(r.logits, want_logits, n, kMeasured, image + " exact suffix logits");
+    std::printf("[ info ] %s suffix logits vs reference, exact numerics: %s\n", image.c_str(), test::describe(c).c_str());
+  }
+
+  // llama.cpp numerics reproduce the reference within golden/README's F16 tolerance. Measured max abs
+  // with our packed rows: 0.0136 square672, 0.0118 road1280x720, 0.0114 portrait450x1000, 0.0134
+  // tile336 (with the reference's own packed.f32 rows: 0.0085 / 0.0066 / 0.0072 / 0.0076), cosine
+  // >= 0.999999, every argmax (docs/numerics.md).
+  SessionOptions ol = o;
+  ol.numerics = Numerics::LlamaCpp;
+  const Run full = run(ol, 0);
+  const auto c = test::expect_close(full.logits, want_logits, n, kF16, image + " llama.cpp-numerics suffix logits");
+  std::printf("[ info ] %s suffix logits vs reference, llama.cpp numerics: %s\n", image.c_str(), test::describe(c).c_str());
+  ASSERT_EQ(static_cast<int>(full.layers.size()), model->n_layer());
   for (int l = 0; l < model->n_layer(); ++l) {
     const auto want_l = read_f32_file(dir / ("suffix_l_out_" + std::to_string(l) + ".f32"));
-    EXPECT_GE(test::compare_rows(layers[static_cast<size_t>(l)], want_l, n).min_cosine, 0.997) << "layer " << l;
+    const auto cl = test::compare_rows(full.layers[static_cast<size_t>(l)], want_l, n);
+    EXPECT_GE(cl.min_cosine, 0.99999) << image << " layer " << l << ": " << test::describe(cl);
   }
 
   // Early exit over the whole sequence (image rows included) equals the lens on suffix_l_out_{K-1}.
   for (int k : {2, 5}) {
-    SessionOptions ok = o;
+    SessionOptions ok = ol;
     ok.max_depth = k;
-    DecoderSession sk(model, ok);
-    sk.eval_tokens(prefix, quiet);
-    sk.eval_embeddings(e.rows, e.n_rows, quiet);
-    EvalRequest at;
-    at.logits = LogitsFor::All;
-    const auto exit_logits = sk.eval_tokens(suffix, at);
+    const Run exit = run(ok, 0);
+    DecoderSession lens_session(model, ok);
     // Exact: the lens on our own full-depth residual after K blocks.
-    const auto lens = sk.head(layers[static_cast<size_t>(k - 1)], n);
-    test::expect_close(exit_logits, lens, n, {1e-4, 0.9999999, 1.0}, image + " exit " + std::to_string(k) + " vs lens");
-    // And the reference's residual through our head, within the measured gap above.
-    const auto ref_lens = sk.head(read_f32_file(dir / ("suffix_l_out_" + std::to_string(k - 1) + ".f32")), n);
-    test::expect_close(exit_logits, ref_lens, n, kMeasured, image + " exit " + std::to_string(k) + " vs reference lens");
+    const auto lens = lens_session.head(full.layers[static_cast<size_t>(k - 1)], n);
+    test::expect_close(exit.logits, lens, n, {1e-4, 0.9999999, 1.0}, image + " exit " + std::to_string(k) + " vs lens");
+    // And the reference's residual through our head.
+    const auto ref_lens = lens_session.head(read_f32_file(dir / ("suffix_l_out_" + std::to_string(k - 1) + ".f32")), n);
+    test::expect_close(exit.logits, ref_lens, n, kF16, image + " exit " + std::to_string(k) + " vs reference lens");
   }
 }
 
@@ -114,11 +135,17 @@ TEST(Llava15Pipeline, TileAndWholePromptMatchTheReference) {
   SessionOptions o;
   o.n_ctx = 700;
   o.n_threads = 2;
-  DecoderSession s(model, o);
   const ImageEmbedding* images[] = {&e};
-  const auto logits = eval_prompt(s, chunks, images);
-  // 594 positions: the long-context gap of the anyres test, smaller (measured 0.029 max abs).
-  test::expect_close(logits, read_f32_file(dir / "logits_last.f32"), 1, {0.05, 0.99999, 1.0}, "llava15 last logits");
+  const auto want = read_f32_file(dir / "logits_last.f32");
+  {
+    DecoderSession s(model, o);
+    // 594 positions: the long-context gap of the anyres test, smaller (measured 0.029 max abs).
+    test::expect_close(eval_prompt(s, chunks, images), want, 1, {0.05, 0.99999, 1.0}, "llava15 last logits");
+  }
+  o.numerics = Numerics::LlamaCpp;
+  DecoderSession s(model, o);
+  const auto c = test::expect_close(eval_prompt(s, chunks, images), want, 1, kF16, "llava15 last logits, llama.cpp numerics");
+  std::printf("[ info ] llava15 last logits, llama.cpp numerics: %s\n", test::describe(c).c_str());
 }
 
 TEST(LlavaPipeline, MismatchedTextModelIsRefusedWithBothWidths) {

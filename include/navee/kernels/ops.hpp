@@ -3,6 +3,7 @@
 // where it pays, SIMD paths selected by cpu_features (tested against the reference).
 
 #include <navee/core/thread_pool.hpp>
+#include <navee/kernels/matmul.hpp>
 
 #include <cstdint>
 #include <span>
@@ -33,6 +34,16 @@ void softmax(float* x, int64_t n);
 // out[i] = silu(gate[i]) * up[i]
 void swiglu(const float* gate, const float* up, int64_t n, float* out);
 
+// swiglu rounded as llama.cpp's CPU backend computes it (ggml_vec_swiglu_f32 on AVX-512: ggml_v_silu's
+// polynomial expf); Numerics::LlamaCpp sessions use it. out may alias gate.
+void swiglu_llamacpp(const float* gate, const float* up, int64_t n, float* out);
+
+// matmul() for an F16 weight, summed as llama.cpp's CPU backend sums it (llamafile tinyBLAS, AVX-512:
+// 16 lanes, each an FMA chain over every 16th column, then one horizontal sum) after the same f16
+// rounding of the activations; cols must be a multiple of 16. Numerics::LlamaCpp sessions use it.
+void matmul_f16_llamacpp(const WeightMatrix& w, const float* x, int64_t n_tokens, float* out, int64_t out_stride,
+                         ThreadPool& pool);
+
 // out[i] = a[i] + b[i]   (residual adds; out may alias a)
 void add(const float* a, const float* b, int64_t n, float* out);
 
@@ -54,5 +65,12 @@ struct AttentionShape {
 };
 void attention(const float* q, const float* k, const float* v, float* out, const AttentionShape& s,
                ThreadPool& pool);
+
+// The same attention rounded exactly as llama.cpp's CPU flash attention rounds it for an f16 KV cache
+// (k and v must hold f16 values), for one llama.cpp ubatch: fewer than 64 queries take ggml's
+// per-query path (q in f16, V summed in an f16 buffer), 64 or more its tiled f32 path. Slower than
+// attention(); used by Numerics::LlamaCpp sessions (docs/numerics.md).
+void attention_llamacpp(const float* q, const float* k, const float* v, float* out, const AttentionShape& s,
+                        ThreadPool& pool);
 
 }  // namespace navee

@@ -19,10 +19,20 @@
 
 namespace navee {
 
+// How the decoder rounds (docs/numerics.md). Exact: f32 throughout except where llama.cpp's formats
+// force a rounding everyone shares (f16 KV cache rows, activations in the weight's vec_dot format).
+// LlamaCpp: additionally round where llama.cpp's CPU backend does inside attention (its flash
+// attention: f16 query and f16 V accumulator for ubatches under 64 rows, tiled f32 with its polynomial
+// expf otherwise; ubatches of 512 rows), in SwiGLU (the same polynomial expf) and in the summation order
+// of F16 products (llamafile tinyBLAS). About 1.5x slower on long prefills; reproduces llama.cpp's
+// logits on ~2000-position LLaVA sequences within the F16 tolerance, where Exact sits 0.1-0.57 away.
+enum class Numerics { Exact, LlamaCpp };
+
 struct SessionOptions {
   int64_t n_ctx = 0;    // KV positions to hold; 0: min(context_length, 4096)
   int max_depth = 0;    // blocks to allocate cache for: the deepest exit in use; 0: all blocks
   int n_threads = 0;    // 0: hardware concurrency
+  Numerics numerics = Numerics::Exact;
 };
 
 enum class LogitsFor { None, Last, All };
@@ -45,6 +55,7 @@ class DecoderSession {
   int max_depth() const { return max_depth_; }
   int64_t n_ctx() const { return n_ctx_; }
   int64_t n_past() const { return n_past_; }
+  Numerics numerics() const { return numerics_; }
   ThreadPool& pool() { return pool_; }
   // Deepest exit the next call may use: every cached position must have been run at least that deep.
   int cached_depth() const;
@@ -74,6 +85,7 @@ class DecoderSession {
   std::vector<float> input_rows(std::span<const float> rows, int64_t n_rows) const;
   std::vector<float> forward(std::vector<float> x, int64_t n, const EvalRequest& request);
   void run_block(int layer, std::vector<float>& x, int64_t n, int64_t pos0);
+  void run_attention(int layer, int64_t n, int64_t pos0);
   void check_room(int64_t n, int exit_layer) const;
   std::vector<float> all_layers(std::vector<float> x, int64_t n, std::span<const int32_t> token_ids);
 
@@ -81,6 +93,7 @@ class DecoderSession {
   ThreadPool pool_;
   int max_depth_ = 0;
   int64_t n_ctx_ = 0;
+  Numerics numerics_ = Numerics::Exact;
   int64_t n_past_ = 0;
   // Per block: K and V rows [n_ctx][n_head_kv * head_dim], and how many positions are valid.
   // Allocated uninitialised so that untouched cache pages cost no memory.
