@@ -1,15 +1,15 @@
 // Causal GQA attention over an f32 KV cache, computed like ggml's non-flash path: scores = scale * q.k,
 // causal mask, an exact softmax per query (ggml_soft_max_ext), weighted sum of v.
 //
-// Work item = one head and a block of consecutive queries. Within an item K and V are walked in tiles of
+// Work item = one head and a block of consecutive queries (attention_work.hpp). Within an item K and V are walked in tiles of
 // positions small enough to stay in L1 while every query of the block uses them: one query per pass would
 // stream all of K and V from L2 per query, and that bandwidth, not arithmetic, was the limit. Scores of
 // the whole block are kept (queries x visible positions, L2-sized), so the softmax stays exact rather than
-// online. Items are handed out dynamically because causality makes later queries dearer; items of heads
-// that share a KV head are adjacent, so their K/V rows are still in cache for the next.
+// online.
 #include <navee/core/error.hpp>
 #include <navee/kernels/ops.hpp>
 
+#include "kernels/attention_work.hpp"
 #include "kernels/ops_isa.hpp"
 
 #include <algorithm>
@@ -26,7 +26,9 @@ constexpr int64_t kQueryBlock = 32;
 // K/V rows per tile: about 16 KiB of K (and as much of V) per head dimension's width.
 constexpr int64_t kTileFloats = 4096;
 
-void check_shape(const AttentionShape& s) {
+}  // namespace
+
+void attention_detail::check_attention_shape(const AttentionShape& s) {
   if (s.n_q < 0 || s.pos0 < 0) fail("attention: n_q {} and pos0 {} must not be negative", s.n_q, s.pos0);
   if (s.n_heads <= 0 || s.n_kv_heads <= 0 || s.head_dim <= 0)
     fail("attention: n_heads {}, n_kv_heads {} and head_dim {} must be positive", s.n_heads, s.n_kv_heads,
@@ -37,35 +39,24 @@ void check_shape(const AttentionShape& s) {
     fail("attention: the cache holds {} positions but queries reach position {}", s.n_kv, s.pos0 + s.n_q - 1);
 }
 
-}  // namespace
-
 void attention(const float* q, const float* k, const float* v, float* out, const AttentionShape& s,
                ThreadPool& pool) {
-  check_shape(s);
+  attention_detail::check_attention_shape(s);
   if (s.n_q == 0) return;
   const ops_detail::OpsTable ops = ops_detail::ops_for(active_isa());
-  const int64_t hd = s.head_dim;
-  const int64_t group = s.n_heads / s.n_kv_heads;
-  const int64_t kv_stride = static_cast<int64_t>(s.n_kv_heads) * hd;
-  const int64_t q_stride = static_cast<int64_t>(s.n_heads) * hd;
-  const int64_t n_blocks = (s.n_q + kQueryBlock - 1) / kQueryBlock;
-  const int64_t n_items = s.n_heads * n_blocks;
+  const attention_detail::AttentionLayout lay(s);
+  const int64_t hd = lay.head_dim, kv_stride = lay.kv_stride, q_stride = lay.q_stride;
   const int64_t block_rows = std::min(s.n_q, kQueryBlock);
   const int64_t tile = std::max<int64_t>(8, kTileFloats / hd);
 
-  std::atomic<int64_t> next{0};
-  pool.run([&](int) {
-    std::vector<float> scores;  // [query of the block][position], row length = the block's last visible
-    for (int64_t item = next.fetch_add(1, std::memory_order_relaxed); item < n_items;
-         item = next.fetch_add(1, std::memory_order_relaxed)) {
-      const int64_t h = item / n_blocks;
-      const int64_t q_begin = (item % n_blocks) * kQueryBlock;
-      const int64_t q_end = std::min(s.n_q, q_begin + kQueryBlock);
+  // scores: [query of the block][position], row length = the block's last visible position
+  attention_detail::for_each_head_block(s, kQueryBlock, pool, [&](int64_t h, int64_t q_begin, int64_t q_end,
+                                                                  std::vector<float>& scores) {
       // Positions visible to the block's last query (to every query when not causal).
       const int64_t width = s.causal ? s.pos0 + q_end : s.n_kv;
       const auto needed = static_cast<size_t>(block_rows * width);
       if (scores.size() < needed) scores.resize(needed);
-      const int64_t kv_head = h / group;
+      const int64_t kv_head = h / lay.group;
       const float* k_head = k + kv_head * hd;
       const float* v_head = v + kv_head * hd;
       // Query i sees cache positions 0 .. pos0 + i (causal), or all of them.
@@ -92,7 +83,6 @@ void attention(const float* q, const float* k, const float* v, float* out, const
                            out + i * q_stride + h * hd);
         }
       }
-    }
   });
 }
 

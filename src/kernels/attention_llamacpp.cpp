@@ -28,6 +28,7 @@
 // matmul_f16_llamacpp (F16 weights in llamafile tinyBLAS's summation order).
 #define NAVEE_ATTENTION_LLAMACPP_ROWS_BODY
 #include "kernels/attention_llamacpp_rows.hpp"
+#include "kernels/attention_work.hpp"
 
 #include <navee/core/error.hpp>
 #include <navee/kernels/cpu_features.hpp>
@@ -82,40 +83,26 @@ void matmul_f16_llamacpp(const WeightMatrix& w, const float* x, int64_t n_tokens
 void attention_llamacpp(const float* q, const float* k, const float* v, float* out, const AttentionShape& s,
                         ThreadPool& pool) {
   using namespace attention_detail;
-  if (s.n_q < 0 || s.pos0 < 0) fail("attention: n_q {} and pos0 {} must not be negative", s.n_q, s.pos0);
-  if (s.n_heads <= 0 || s.n_kv_heads <= 0 || s.head_dim <= 0 || s.n_heads % s.n_kv_heads != 0)
-    fail("attention: n_heads {} must be a positive multiple of n_kv_heads {}, and head_dim {} positive", s.n_heads,
-         s.n_kv_heads, s.head_dim);
+  check_attention_shape(s);
   if (s.head_dim > kMaxHeadDim)
     fail("attention (llama.cpp numerics): head_dim {} exceeds the supported {}", s.head_dim, kMaxHeadDim);
-  if (s.causal && s.n_kv < s.pos0 + s.n_q)
-    fail("attention: the cache holds {} positions but queries reach position {}", s.n_kv, s.pos0 + s.n_q - 1);
   if (s.n_q == 0) return;
   const LlamaCppRows rows = rows_for_active_isa();
   const auto kernel = s.n_q >= kTileQ ? rows.tiled_f32 : rows.per_query_f16;
-  const int64_t hd = s.head_dim;
-  const int64_t group = s.n_heads / s.n_kv_heads;
-  const int64_t kv_stride = static_cast<int64_t>(s.n_kv_heads) * hd;
-  const int64_t q_stride = static_cast<int64_t>(s.n_heads) * hd;
-  const int64_t n_blocks = (s.n_q + kBlockQueries - 1) / kBlockQueries;
-  const int64_t n_items = s.n_heads * n_blocks;
-  std::atomic<int64_t> next{0};
-  pool.run([&](int) {
-    for (int64_t item = next.fetch_add(1, std::memory_order_relaxed); item < n_items;
-         item = next.fetch_add(1, std::memory_order_relaxed)) {
-      const int64_t h = item / n_blocks;
+  const AttentionLayout lay(s);
+  for_each_head_block(s, kBlockQueries, pool, [&](int64_t h, int64_t q_begin, int64_t q_end, std::vector<float>&) {
       QueryBlock b;
-      b.q = q + h * hd;
-      b.out = out + h * hd;
-      b.stride = q_stride;
-      b.i_begin = (item % n_blocks) * kBlockQueries;
-      b.i_end = std::min(s.n_q, b.i_begin + kBlockQueries);
+      b.q = q + h * lay.head_dim;
+      b.out = out + h * lay.head_dim;
+      b.stride = lay.q_stride;
+      b.i_begin = q_begin;
+      b.i_end = q_end;
       b.pos0 = s.pos0;
       b.n_kv = s.n_kv;
       b.causal = s.causal;
-      const KvHead head{k + (h / group) * hd, v + (h / group) * hd, kv_stride, s.head_dim, s.scale};
+      const KvHead head{k + (h / lay.group) * lay.head_dim, v + (h / lay.group) * lay.head_dim, lay.kv_stride,
+                        s.head_dim, s.scale};
       kernel(b, head);
-    }
   });
 }
 

@@ -41,36 +41,44 @@ std::vector<float> run_attention(const Case& c, ThreadPool& pool) {
   return out;
 }
 
-// Straight from the definition, in double: the oracle for the scalar reference.
-std::vector<float> oracle(const Case& c) {
+// The loop every reference below shares: one(q, key, value, visible, out) for each query i and head h,
+// with key(j) / value(j) the cache rows of h's KV head and `visible` = pos0 + i + 1 positions.
+template <class One>
+std::vector<float> for_each_query_head(const Case& c, One one) {
   const AttentionShape& s = c.s;
   const int64_t hd = s.head_dim;
   std::vector<float> out(static_cast<size_t>(s.n_q * s.n_heads * hd));
   for (int64_t i = 0; i < s.n_q; ++i) {
     for (int64_t h = 0; h < s.n_heads; ++h) {
       const int64_t g = h / (s.n_heads / s.n_kv_heads);
-      const int64_t visible = s.pos0 + i + 1;
-      std::vector<double> w(static_cast<size_t>(visible));
-      double max = -1e300;
-      for (int64_t j = 0; j < visible; ++j) {
-        double dot = 0;
-        for (int64_t d = 0; d < hd; ++d)
-          dot += static_cast<double>(c.q[static_cast<size_t>((i * s.n_heads + h) * hd + d)]) *
-                 c.k[static_cast<size_t>((j * s.n_kv_heads + g) * hd + d)];
-        w[static_cast<size_t>(j)] = dot * s.scale;
-        max = std::max(max, w[static_cast<size_t>(j)]);
-      }
-      double sum = 0;
-      for (auto& x : w) sum += (x = std::exp(x - max));
-      for (int64_t d = 0; d < hd; ++d) {
-        double acc = 0;
-        for (int64_t j = 0; j < visible; ++j)
-          acc += w[static_cast<size_t>(j)] * c.v[static_cast<size_t>((j * s.n_kv_heads + g) * hd + d)];
-        out[static_cast<size_t>((i * s.n_heads + h) * hd + d)] = static_cast<float>(acc / sum);
-      }
+      const auto key = [&](int64_t j) { return c.k.data() + (j * s.n_kv_heads + g) * hd; };
+      const auto value = [&](int64_t j) { return c.v.data() + (j * s.n_kv_heads + g) * hd; };
+      one(c.q.data() + (i * s.n_heads + h) * hd, key, value, s.pos0 + i + 1, out.data() + (i * s.n_heads + h) * hd);
     }
   }
   return out;
+}
+
+// Straight from the definition, in double: the oracle for the scalar reference.
+std::vector<float> oracle(const Case& c) {
+  const int64_t hd = c.s.head_dim;
+  return for_each_query_head(c, [&](const float* q, auto key, auto value, int64_t visible, float* out) {
+    std::vector<double> w(static_cast<size_t>(visible));
+    double max = -1e300;
+    for (int64_t j = 0; j < visible; ++j) {
+      double dot = 0;
+      for (int64_t d = 0; d < hd; ++d) dot += static_cast<double>(q[d]) * key(j)[d];
+      w[static_cast<size_t>(j)] = dot * c.s.scale;
+      max = std::max(max, w[static_cast<size_t>(j)]);
+    }
+    double sum = 0;
+    for (auto& x : w) sum += (x = std::exp(x - max));
+    for (int64_t d = 0; d < hd; ++d) {
+      double acc = 0;
+      for (int64_t j = 0; j < visible; ++j) acc += w[static_cast<size_t>(j)] * value(j)[d];
+      out[d] = static_cast<float>(acc / sum);
+    }
+  });
 }
 
 std::string label(const AttentionShape& s) {
@@ -206,42 +214,34 @@ std::vector<float> run_llamacpp(const Case& c, ThreadPool& pool) {
 // the f16 products) * scale; on a new maximum the accumulator is scaled by expf(M_old - M) and stored as
 // f16, else vs = expf(s - M); acc = f16(fma(v, vs, acc)); S = fma(S, ms, vs); out = acc * (1/S).
 std::vector<float> ggml_one_chunk(const Case& c) {
-  const AttentionShape& s = c.s;
-  const int64_t hd = s.head_dim;
-  std::vector<float> out(static_cast<size_t>(s.n_q * s.n_heads * hd));
-  for (int64_t i = 0; i < s.n_q; ++i) {
-    for (int64_t h = 0; h < s.n_heads; ++h) {
-      const int64_t g = h / (s.n_heads / s.n_kv_heads);
-      const float* q = c.q.data() + (i * s.n_heads + h) * hd;
-      std::vector<uint16_t> q16(static_cast<size_t>(hd)), acc(static_cast<size_t>(hd), 0);
-      for (int64_t d = 0; d < hd; ++d) q16[static_cast<size_t>(d)] = f32_to_f16(q[d]);
-      float m = -std::numeric_limits<float>::infinity();
-      float sum = 0.0f;
-      for (int64_t j = 0; j < s.pos0 + i + 1; ++j) {
-        const float* k = c.k.data() + (j * s.n_kv_heads + g) * hd;
-        const float* v = c.v.data() + (j * s.n_kv_heads + g) * hd;
-        double dot = 0.0;
-        for (int64_t d = 0; d < hd; ++d) dot += static_cast<double>(k[d] * f16_to_f32(q16[static_cast<size_t>(d)]));
-        const float score = static_cast<float>(dot) * s.scale;
-        float ms = 1.0f;
-        float vs = 1.0f;
-        if (score > m) {
-          const float m_old = m;
-          m = score;
-          ms = std::exp(m_old - m);
-          for (auto& a : acc) a = f32_to_f16(f16_to_f32(a) * ms);
-        } else {
-          vs = std::exp(score - m);
-        }
-        for (int64_t d = 0; d < hd; ++d)
-          acc[static_cast<size_t>(d)] = f32_to_f16(std::fma(v[d], vs, f16_to_f32(acc[static_cast<size_t>(d)])));
-        sum = std::fma(sum, ms, vs);
+  const int64_t hd = c.s.head_dim;
+  return for_each_query_head(c, [&](const float* q, auto key, auto value, int64_t visible, float* out) {
+    std::vector<uint16_t> q16(static_cast<size_t>(hd)), acc(static_cast<size_t>(hd), 0);
+    for (int64_t d = 0; d < hd; ++d) q16[static_cast<size_t>(d)] = f32_to_f16(q[d]);
+    float m = -std::numeric_limits<float>::infinity();
+    float sum = 0.0f;
+    for (int64_t j = 0; j < visible; ++j) {
+      const float* k = key(j);
+      const float* v = value(j);
+      double dot = 0.0;
+      for (int64_t d = 0; d < hd; ++d) dot += static_cast<double>(k[d] * f16_to_f32(q16[static_cast<size_t>(d)]));
+      const float score = static_cast<float>(dot) * c.s.scale;
+      float ms = 1.0f;
+      float vs = 1.0f;
+      if (score > m) {
+        const float m_old = m;
+        m = score;
+        ms = std::exp(m_old - m);
+        for (auto& a : acc) a = f32_to_f16(f16_to_f32(a) * ms);
+      } else {
+        vs = std::exp(score - m);
       }
       for (int64_t d = 0; d < hd; ++d)
-        out[static_cast<size_t>((i * s.n_heads + h) * hd + d)] = f16_to_f32(acc[static_cast<size_t>(d)]) * (1.0f / sum);
+        acc[static_cast<size_t>(d)] = f32_to_f16(std::fma(v[d], vs, f16_to_f32(acc[static_cast<size_t>(d)])));
+      sum = std::fma(sum, ms, vs);
     }
-  }
-  return out;
+    for (int64_t d = 0; d < hd; ++d) out[d] = f16_to_f32(acc[static_cast<size_t>(d)]) * (1.0f / sum);
+  });
 }
 
 TEST(AttentionLlamaCpp, ShortUbatchesAreGgmlsPerQueryF16Accumulator) {

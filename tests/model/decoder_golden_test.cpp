@@ -2,6 +2,7 @@
 // with the tolerances of golden/README.md.
 
 #include "support/compare.hpp"
+#include "support/layer_capture.hpp"
 #include "support/shared_data.hpp"
 
 #include <navee/model/decoder_session.hpp>
@@ -19,22 +20,10 @@ using test::read_f32_file;
 using test::read_ids_file;
 using test::shared_path;
 
-struct RunResult {
-  std::vector<float> logits;               // [n_tokens][n_vocab]
-  std::vector<std::vector<float>> l_out;   // per block [n_tokens][n_embd]
-};
+using RunResult = test::CapturedRun;
 
 RunResult run_prompt(DecoderSession& s, const std::vector<int32_t>& tokens, int exit_layer = 0) {
-  RunResult r;
-  const LayerObserver keep = [&](int, std::span<const float> residual, int64_t) {
-    r.l_out.emplace_back(residual.begin(), residual.end());
-  };
-  EvalRequest req;
-  req.exit_layer = exit_layer;
-  req.logits = LogitsFor::All;
-  req.observer = &keep;
-  r.logits = s.eval_tokens(tokens, req);
-  return r;
+  return test::eval_capturing_layers(s, tokens, exit_layer);
 }
 
 std::vector<int32_t> greedy(DecoderSession& s, const std::vector<int32_t>& prompt, int n, int exit_layer = 0) {

@@ -2,6 +2,7 @@
 // the LLaVA-1.5 tile (golden/clip), and the language model over prefix + image + suffix.
 
 #include "support/compare.hpp"
+#include "support/layer_capture.hpp"
 #include "support/shared_data.hpp"
 
 #include <navee/core/error.hpp>
@@ -53,22 +54,12 @@ TEST_P(AnyresPipeline, PackedRowsAndSuffixLogitsMatchTheReference) {
   o.n_threads = 2;
   EvalRequest quiet;
   quiet.logits = LogitsFor::None;
-  struct Run {
-    std::vector<float> logits;
-    std::vector<std::vector<float>> layers;
-  };
+  using Run = test::CapturedRun;
   auto run = [&](const SessionOptions& opt, int exit_layer) {
     DecoderSession s(model, opt);
     s.eval_tokens(prefix, quiet);
     s.eval_embeddings(e.rows, e.n_rows, quiet);
-    Run r;
-    const LayerObserver keep = [&](int, std::span<const float> x, int64_t) { r.layers.emplace_back(x.begin(), x.end()); };
-    EvalRequest all;
-    all.exit_layer = exit_layer;
-    all.logits = LogitsFor::All;
-    all.observer = &keep;
-    r.logits = s.eval_tokens(suffix, all);
-    return r;
+    return test::eval_capturing_layers(s, suffix, exit_layer);
   };
 
   // Exact numerics (f32 attention): over these ~2000-position sequences the suffix logits sit 0.10-0.57
@@ -91,10 +82,10 @@ TEST_P(AnyresPipeline, PackedRowsAndSuffixLogitsMatchTheReference) {
   const Run full = run(ol, 0);
   const auto c = test::expect_close(full.logits, want_logits, n, kF16, image + " llama.cpp-numerics suffix logits");
   std::printf("[ info ] %s suffix logits vs reference, llama.cpp numerics: %s\n", image.c_str(), test::describe(c).c_str());
-  ASSERT_EQ(static_cast<int>(full.layers.size()), model->n_layer());
+  ASSERT_EQ(static_cast<int>(full.l_out.size()), model->n_layer());
   for (int l = 0; l < model->n_layer(); ++l) {
     const auto want_l = read_f32_file(dir / ("suffix_l_out_" + std::to_string(l) + ".f32"));
-    const auto cl = test::compare_rows(full.layers[static_cast<size_t>(l)], want_l, n);
+    const auto cl = test::compare_rows(full.l_out[static_cast<size_t>(l)], want_l, n);
     EXPECT_GE(cl.min_cosine, 0.99999) << image << " layer " << l << ": " << test::describe(cl);
   }
 
@@ -105,7 +96,7 @@ TEST_P(AnyresPipeline, PackedRowsAndSuffixLogitsMatchTheReference) {
     const Run exit = run(ok, 0);
     DecoderSession lens_session(model, ok);
     // Exact: the lens on our own full-depth residual after K blocks.
-    const auto lens = lens_session.head(full.layers[static_cast<size_t>(k - 1)], n);
+    const auto lens = lens_session.head(full.l_out[static_cast<size_t>(k - 1)], n);
     test::expect_close(exit.logits, lens, n, {1e-4, 0.9999999, 1.0}, image + " exit " + std::to_string(k) + " vs lens");
     // And the reference's residual through our head.
     const auto ref_lens = lens_session.head(read_f32_file(dir / ("suffix_l_out_" + std::to_string(k - 1) + ".f32")), n);
