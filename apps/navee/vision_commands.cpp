@@ -146,6 +146,7 @@ void run_run(const VisionArgs& a, const TextArgs& t, const RunArgs& r) {
   }
   const double decode_ms = ms_since(t0);
   std::printf("%s\n", tokenizer.decode(answer).c_str());
+  std::fflush(stdout);  // the answer before the timing lines on stderr, also when both go to one pipe
   std::fprintf(stderr,
                "\nimage     %s: %d tiles -> %lld rows (%s)\n"
                "exit      %d of %d blocks\n"
