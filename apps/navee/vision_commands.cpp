@@ -4,6 +4,7 @@
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "session_util.hpp"
+#include "task_exit.hpp"
 
 #include <navee/core/error.hpp>
 #include <navee/gguf/reader.hpp>
@@ -107,25 +108,30 @@ void run_mm_logits(const VisionArgs& a, const TextArgs& t, const std::string& pr
 }
 
 struct RunArgs {
-  std::string prompt = "Describe the image.";
+  std::string prompt;  // default: the task's question, else "Describe the image."
+  std::string task, tasks = "config/tasks", exit_table;
   std::string template_name = "vicuna";
   int n_predict = 64;
 };
 
-void run_run(const VisionArgs& a, const TextArgs& t, const RunArgs& r) {
-  parse_numerics(t.numerics);  // refuse a bad value before loading anything
+void run_run(const VisionArgs& a, const TextArgs& text, const RunArgs& r) {
+  parse_numerics(text.numerics);  // refuse a bad value before loading anything
   const auto template_kind = prompt_template_from_name(r.template_name);
   if (!template_kind) fail("--template '{}': expected vicuna, mistral or raw", r.template_name);
   if (r.n_predict < 0) fail("-n {} must be >= 0", r.n_predict);
-  auto model = LlamaModel::load(t.model);
+  auto model = LlamaModel::load(text.model);
   const auto clip = ClipVisionModel::load(a.mmproj);
   check_vision_fits_text(*clip, *model);
+  const TaskAtExit task = resolve_task_exit(r.task, r.tasks, r.exit_table, text.exit_layer, text.model, *model, a.mmproj);
+  TextArgs t = text;
+  t.exit_layer = task.exit_layer;
+  const std::string prompt = !r.prompt.empty() ? r.prompt : task.task ? task.task->question : "Describe the image.";
   const Tokenizer tokenizer = Tokenizer::from_gguf(model->file());
   ThreadPool pool(a.threads);
   double decode_image_ms = 0;
   const ImageEmbedding e = embed(a, *clip, pool, decode_image_ms);
 
-  const auto chunks = tokenize_prompt(tokenizer, apply_prompt_template(*template_kind, r.prompt, true));
+  const auto chunks = tokenize_prompt(tokenizer, apply_prompt_template(*template_kind, prompt, true));
   int64_t n_text = 0;
   for (const auto& c : chunks) n_text += static_cast<int64_t>(c.tokens.size());
   DecoderSession s = open_session(t, model, n_text + e.n_rows + r.n_predict + 1, a.threads);
@@ -135,6 +141,7 @@ void run_run(const VisionArgs& a, const TextArgs& t, const RunArgs& r) {
   auto t0 = Clock::now();
   std::vector<float> logits = eval_prompt(s, chunks, images);
   const double prefill_ms = ms_since(t0);
+  const std::vector<float> answer_logits = task.task ? logits : std::vector<float>();
 
   t0 = Clock::now();
   std::vector<int32_t> answer;
@@ -146,6 +153,9 @@ void run_run(const VisionArgs& a, const TextArgs& t, const RunArgs& r) {
   }
   const double decode_ms = ms_since(t0);
   std::printf("%s\n", tokenizer.decode(answer).c_str());
+  if (task.task)
+    std::printf("task %s at exit %d of %d [%s]: %s\n", task.task->id.c_str(), s.max_depth(), model->n_layer(),
+                task.why.c_str(), label_result(*task.task, tokenizer, answer_logits, tokenizer.decode(answer)).c_str());
   std::fflush(stdout);  // the answer before the timing lines on stderr, also when both go to one pipe
   std::fprintf(stderr,
                "\nimage     %s: %d tiles -> %lld rows (%s)\n"
@@ -194,7 +204,11 @@ void register_run(CLI::App& app) {
   auto r = std::make_shared<RunArgs>();
   add_vision_options(cmd, *a);
   cmd->add_option("--model,-m", t->model, "text model GGUF")->required();
-  cmd->add_option("--prompt,-p", r->prompt, "the question; <image> marks the image (default: before the text)");
+  cmd->add_option("--prompt,-p", r->prompt,
+                  "the question; <image> marks the image (default: before the text; with --task: the task's question)");
+  cmd->add_option("--task", r->task, "a driving task (config/tasks): its question, its labels' probabilities");
+  cmd->add_option("--tasks", r->tasks, "task definitions: YAML file or folder")->capture_default_str();
+  cmd->add_option("--exit-table", r->exit_table, "exit table from `navee select`: run --task at its exit layer");
   cmd->add_option("--template", r->template_name, "vicuna | mistral | raw")->capture_default_str();
   cmd->add_option("--exit-layer", t->exit_layer, "run only the first K blocks");
   cmd->add_option("--numerics", t->numerics, kNumericsHelp);

@@ -1,6 +1,7 @@
 #include <navee/core/error.hpp>
 #include <navee/core/progress.hpp>
 #include <navee/ee/crop.hpp>
+#include <navee/ee/model_identity.hpp>
 #include <navee/ee/profiler.hpp>
 #include <navee/io/file_hash.hpp>
 #include <navee/io/image_decode.hpp>
@@ -9,7 +10,6 @@
 #include <navee/model/llama_model.hpp>
 #include <navee/model/multimodal.hpp>
 #include <navee/model/tokenizer.hpp>
-#include <navee/gguf/reader.hpp>
 
 #include <fmt/format.h>
 
@@ -35,11 +35,6 @@ int32_t argmax_token(std::span<const float> logits) {
   return static_cast<int32_t>(std::max_element(logits.begin(), logits.end()) - logits.begin());
 }
 
-std::string string_meta(const gguf::Reader& f, const std::string& key) {
-  const auto* v = f.find(key);
-  const std::string* str = v != nullptr ? v->as_string() : nullptr;
-  return str != nullptr ? *str : std::string();
-}
 
 // What the prefix cache is keyed on: the image file, the pixels the task looks at, and every prompt
 // position before the question's final text chunk.
@@ -204,14 +199,7 @@ Profiler::Profiler(ProfilerSetup setup) : impl_(std::make_unique<Impl>()) {
   m.tokenizer = Tokenizer::from_gguf(m.model->file());
   for (const auto& t : m.setup.tasks) m.forms.emplace(t.id, tokenize_labels(t, *m.tokenizer));
 
-  ModelIdentity& id = m.identity;
-  id.model_path = m.setup.model_path.string();
-  id.mmproj_path = m.setup.mmproj_path.string();
-  id.model_sha256 = sha256_file(m.setup.model_path);
-  id.mmproj_sha256 = sha256_file(m.setup.mmproj_path);
-  id.architecture = string_meta(m.model->file(), "general.architecture");
-  id.name = string_meta(m.model->file(), "general.name");
-  id.n_layers = m.model->n_layer();
+  m.identity = identify_model_files(m.setup.model_path, *m.model, m.setup.mmproj_path);
 
   SessionOptions so;
   so.n_ctx = m.setup.n_ctx > 0 ? m.setup.n_ctx : 4096;

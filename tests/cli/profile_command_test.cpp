@@ -91,6 +91,22 @@ TEST(ProfileCommand, ProfileSelectReportEndToEnd) {
     EXPECT_NE(r.out.find(e.task), std::string::npos) << r.out;
   }
 
+  // The runtime side: `navee run --task` at the table's exit, refused for other model files.
+  const ExitTableEntry& ped = table.entry("pedestrian");
+  const std::vector<std::string> run_args = {"run", "--model", shared_path(test::kTextModel).string(), "--mmproj",
+                                             shared_path(test::kMmproj15).string(), "--image",
+                                             shared_path("fixtures/images/tile336.png").string(), "--task", "pedestrian",
+                                             "--tasks", (c.dir / "tasks.yaml").string(), "--exit-table",
+                                             (c.dir / "exits.yaml").string(), "-n", "2", "-t", "1"};
+  r = run_navee(run_args);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find(fmt::format("task pedestrian at exit {} of 8", ped.exit_layer)), std::string::npos) << r.out;
+  auto other = run_args;
+  other[4] = shared_path("fixtures/models/tiny-llava16-mmproj-f16.gguf").string();
+  r = run_navee(other);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("sha256"), std::string::npos) << r.out;
+
   r = run_navee({"report", "--profile", (c.dir / "profile.json").string(), "--out", (c.dir / "report.html").string()});
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const std::string html = read_all(c.dir / "report.html");
