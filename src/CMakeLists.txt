@@ -23,6 +23,9 @@ target_compile_options(navee_core PRIVATE -ffp-contract=off)
 
 navee_module(navee_kernels kernels)
 target_link_libraries(navee_kernels PUBLIC navee_core)
+# llama.cpp numerics: ggml's roundings are reproduced with explicit fma only (docs/numerics.md).
+file(GLOB llamacpp_numerics CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/attention_llamacpp*.cpp)
+set_property(SOURCE ${llamacpp_numerics} APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off)
 
 if(NOT NAVEE_KERNELS_ONLY)
   navee_module(navee_gguf gguf)

@@ -67,7 +67,13 @@ LlamaCppRows llamacpp_rows_avx2();
 
 #ifdef NAVEE_ATTENTION_LLAMACPP_ROWS_BODY
 
+// Every fused operation below is an explicit std::fma; nothing else may be contracted (the build also
+// passes -ffp-contract=off for these files, src/CMakeLists.txt).
+#if defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#else
 #pragma GCC optimize("fp-contract=off")
+#endif
 
 namespace navee::attention_detail {
 namespace {
