@@ -12,14 +12,18 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <set>
 
 namespace navee::cli {
 
 namespace {
 
+constexpr const char* kDefaultContexts = "config/context_tasks.yaml";
+
 struct SelectArgs {
-  std::string profile, out, contexts = "config/context_tasks.yaml";
+  std::string profile, out, contexts = kDefaultContexts;
+  bool contexts_given = false;
   std::vector<std::string> tasks;
   PolicyArgs policy;
 };
@@ -30,6 +34,7 @@ std::map<std::string, std::vector<std::string>> load_context_tasks(const std::st
                                                                    const std::set<std::string>& have) {
   std::map<std::string, std::vector<std::string>> out;
   if (path.empty()) return out;
+  if (!std::filesystem::exists(path)) fail("{}: no such file (the scene context -> tasks map for --contexts)", path);
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
@@ -74,7 +79,12 @@ void run_select(const SelectArgs& a) {
                 100 * r.select_accuracy, 100 * r.test_accuracy, 100 * r.full_test_accuracy, r.expected_latency_ms,
                 r.full_latency_ms, r.detail.c_str());
   }
-  table.contexts = load_context_tasks(a.contexts, have);
+  // The default map ships with the repository; run elsewhere, a table without contexts is still valid.
+  if (!a.contexts_given && !std::filesystem::exists(a.contexts))
+    std::fprintf(stderr, "navee select: %s not found: the exit table gets no scene contexts (--contexts FILE)\n",
+                 a.contexts.c_str());
+  else
+    table.contexts = load_context_tasks(a.contexts, have);
   if (!a.out.empty()) {
     save_exit_table(a.out, table);
     std::fprintf(stderr, "navee select: exit table -> %s\n", a.out.c_str());
@@ -89,9 +99,12 @@ void register_select(CLI::App& app) {
   cmd->add_option("--profile,-p", a->profile, "profile JSON (navee profile)")->required();
   cmd->add_option("--out,-o", a->out, "exit table YAML to write");
   cmd->add_option("--tasks", a->tasks, "only these tasks (default: every task of the profile)")->delimiter(',');
-  cmd->add_option("--contexts", a->contexts, "scene context -> tasks YAML ('' for none)")->capture_default_str();
+  auto* contexts = cmd->add_option("--contexts", a->contexts, "scene context -> tasks YAML ('' for none)")->capture_default_str();
   add_policy_options(cmd, a->policy);
-  cmd->callback([a] { run_select(*a); });
+  cmd->callback([a, contexts] {
+    a->contexts_given = contexts->count() > 0;
+    run_select(*a);
+  });
 }
 
 }  // namespace navee::cli
