@@ -84,6 +84,10 @@ TEST(ProfileCommand, ProfileSelectReportEndToEnd) {
                  "--out", (c.dir / "exits.yaml").string(), "--contexts", ""});
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const ExitTable table = load_exit_table(c.dir / "exits.yaml");
+  const auto no_map = run_navee({"select", "--profile", (c.dir / "profile.json").string(), "--contexts",
+                                 (c.dir / "missing-map.yaml").string()});
+  EXPECT_NE(no_map.exit_code, 0);
+  EXPECT_NE(no_map.out.find("missing-map.yaml"), std::string::npos) << no_map.out;
   EXPECT_EQ(table.tasks.size(), 3u);
   for (const auto& e : table.tasks) {
     EXPECT_GE(e.exit_layer, 1);
