@@ -308,7 +308,15 @@ Profile Profiler::run(const Manifest& manifest, const ProfileRunOptions& o) {
       throw ProfileInterrupted(fmt::format("interrupted after {} of {} records; {} resumes with --resume",
                                            p.samples.size(), in_shard, o.checkpoint.empty() ? std::string("nothing") : o.checkpoint.string()));
     }
-    p.samples.push_back(profile_record(manifest.records[static_cast<size_t>(i)], i));
+    try {
+      p.samples.push_back(profile_record(manifest.records[static_cast<size_t>(i)], i));
+    } catch (const Error& e) {
+      // Keep what is done: a bad record found after hours of profiling must not cost those hours.
+      if (o.checkpoint.empty()) throw;
+      write_checkpoint();
+      fail("{}\n{} holds the {} samples profiled so far; fix the record's file and rerun with --resume", e.what(),
+           o.checkpoint.string(), p.samples.size());
+    }
     if (o.progress != nullptr) o.progress->advance();
     if (std::chrono::duration<double>(clock::now() - last_checkpoint).count() >= o.checkpoint_interval_s) write_checkpoint();
   }

@@ -263,3 +263,30 @@ TEST(Profiler, BoxTaskWithoutABoxNamesTheRecord) {
 
 }  // namespace
 }  // namespace navee
+
+namespace navee {
+namespace {
+
+TEST(Profiler, ABadImageMidRunKeepsTheWorkDoneInTheCheckpoint) {
+  REQUIRE_FIXTURES();
+  Fixture f(6);
+  const auto broken = f.dir / "broken.png";
+  test::write_text(broken, "\x89PNG\r\n\x1a\n this is not a PNG");
+  f.manifest.records[3].image = broken;
+  Profiler profiler(f.setup());
+  ProfileRunOptions o;
+  o.checkpoint = f.dir / "cp.json";
+  o.checkpoint_interval_s = 1e9;  // only the failure writes it
+  try {
+    (void)profiler.run(f.manifest, o);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("r3"), std::string::npos) << what;
+    EXPECT_NE(what.find("--resume"), std::string::npos) << what;
+  }
+  EXPECT_EQ(load_profile(o.checkpoint.string()).samples.size(), 3u);
+}
+
+}  // namespace
+}  // namespace navee
