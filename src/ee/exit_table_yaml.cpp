@@ -6,6 +6,8 @@
 #include <navee/ee/exit_table.hpp>
 
 #include <fmt/format.h>
+#include "core/yaml_error.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -52,9 +54,7 @@ class Reader {
   explicit Reader(const std::string& source) : source_(source) {}
 
   [[noreturn]] void error(const YAML::Node& at, std::string_view key, const std::string& message) const {
-    const YAML::Mark mark = at.Mark();
-    const int line = mark.line >= 0 ? mark.line + 1 : 0;
-    fail("{}:{}: {}: {}", source_, line, key, message);
+    fail("{}:{}: {}: {}", source_, yaml::line_of(at), key, message);
   }
 
   void map(const YAML::Node& node, std::string_view what, std::initializer_list<const char*> required,

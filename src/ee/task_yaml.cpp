@@ -5,6 +5,8 @@
 #include <navee/core/error.hpp>
 #include <navee/ee/task.hpp>
 
+#include "core/yaml_error.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -31,20 +33,15 @@ struct Where {
 };
 
 [[noreturn]] void fail_at(const Where& w, const YAML::Node& node, std::string_view what) {
-  const YAML::Mark mark = node.Mark();
-  if (mark.line >= 0) fail("{}:{}: {}: {}", w.source, mark.line + 1, w.key, what);
-  fail("{}: {}: {}", w.source, w.key, what);
+  yaml::fail_at(w.source, node, w.key, what);
 }
 
-std::string line_of(const std::string& source, const YAML::Node& node) {
-  const YAML::Mark mark = node.Mark();
-  return mark.line >= 0 ? fmt::format("{}:{}", source, mark.line + 1) : source;
-}
+std::string line_of(const std::string& source, const YAML::Node& node) { return yaml::location(source, node); }
 
 Where child(const Where& w, std::string_view key) { return Where{w.source, fmt::format("{}.{}", w.key, key)}; }
 Where item(const Where& w, size_t index) { return Where{w.source, fmt::format("{}[{}]", w.key, index)}; }
 
-std::string scalar_text(const YAML::Node& node) { return node.IsScalar() ? node.Scalar() : std::string("<not a scalar>"); }
+using yaml::scalar_text;
 
 std::string join(std::initializer_list<std::string_view> items) {
   std::string s;

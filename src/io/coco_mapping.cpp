@@ -5,6 +5,8 @@
 #include <navee/core/error.hpp>
 #include <navee/io/dataset_import.hpp>
 
+#include "core/yaml_error.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -16,9 +18,7 @@ namespace {
 struct Where {
   std::string source;
   [[noreturn]] void fail_at(const YAML::Node& node, std::string_view key, std::string_view what) const {
-    const YAML::Mark mark = node.Mark();
-    if (mark.line >= 0) fail("{}:{}: {}: {}", source, mark.line + 1, key, what);
-    fail("{}: {}: {}", source, key, what);
+    yaml::fail_at(source, node, key, what);
   }
 };
 
@@ -30,7 +30,7 @@ std::string read_name(const Where& w, const YAML::Node& node, std::string_view k
 void reject_unknown_keys(const Where& w, const YAML::Node& map, std::string_view where,
                          std::initializer_list<std::string_view> known) {
   for (const auto& entry : map) {
-    const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string("<not a scalar>");
+    const std::string key = yaml::scalar_text(entry.first);
     bool ok = false;
     for (const std::string_view k : known) ok = ok || key == k;
     if (!ok) {

@@ -12,6 +12,8 @@
 #include <navee/core/error.hpp>
 #include <navee/io/dataset_import.hpp>
 
+#include "core/yaml_error.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -23,7 +25,7 @@
 namespace navee {
 namespace {
 
-int line_of(const YAML::Node& node) { return node.Mark().line >= 0 ? node.Mark().line + 1 : 0; }
+using yaml::line_of;
 
 std::string lowercase(std::string_view s) {
   std::string out(s);

@@ -4,6 +4,8 @@
 #include <navee/core/error.hpp>
 #include <navee/nav/scene_context.hpp>
 
+#include "core/yaml_error.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -21,12 +23,10 @@ struct Where {
 };
 
 [[noreturn]] void fail_at(const Where& w, const YAML::Node& node, std::string_view what) {
-  const YAML::Mark mark = node.Mark();
-  if (mark.line >= 0) fail("{}:{}: {}: {}", w.source, mark.line + 1, w.key, what);
-  fail("{}: {}: {}", w.source, w.key, what);
+  yaml::fail_at(w.source, node, w.key, what);
 }
 
-std::string scalar_text(const YAML::Node& node) { return node.IsScalar() ? node.Scalar() : std::string("<not a scalar>"); }
+using yaml::scalar_text;
 
 double read_non_negative(const Where& w, const YAML::Node& node) {
   double v = 0.0;
