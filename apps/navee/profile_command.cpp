@@ -8,16 +8,11 @@
 
 #include <navee/core/error.hpp>
 #include <navee/core/progress.hpp>
-#include <navee/ee/crop.hpp>
 #include <navee/ee/exit_latency.hpp>
 #include <navee/ee/profile.hpp>
 #include <navee/ee/profiler.hpp>
 #include <navee/ee/task.hpp>
-#include <navee/io/image_decode.hpp>
 #include <navee/io/manifest.hpp>
-#include <navee/model/clip_model.hpp>
-#include <navee/model/multimodal.hpp>
-#include <navee/model/tokenizer.hpp>
 
 #include <fmt/format.h>
 
@@ -72,33 +67,19 @@ std::vector<int> latency_exits(const std::string& spec, int L) {
   fail("--latency '{}': expected every, quarters or none", spec);
 }
 
-// Lat(l) on the first record: its image as its task sees it, its task's question; the answer's decode is
-// timed over a few tokens.
-std::vector<LayerLatency> measure_latency(const ProfileArgs& a, const std::vector<TaskDefinition>& tasks,
-                                          const Manifest& m, PromptTemplate tmpl, int L) {
-  const auto exits = latency_exits(a.latency, L);
-  if (exits.empty() || m.records.empty()) return {};
-  const ManifestRecord& r = m.records.front();
-  const TaskDefinition& task = find_task(tasks, r.task);
-  auto model = LlamaModel::load(a.model);
-  const auto clip = ClipVisionModel::load(a.mmproj);
-  const ImageRGB8 view = crop_for_task(task, r.box, decode_image_file(r.image));
-  ThreadPool pool(a.threads);
-  const ImageEmbedding e = embed_image(*clip, view, {}, pool);
+// Lat(l) on the first record (its image as its task sees it, its question); the answer's decode is timed
+// over a few tokens.
+std::vector<LayerLatency> measure_latency(const ProfileArgs& a, Profiler& profiler, const Manifest& m) {
   ExitLatencyOptions o;
-  o.exits = exits;
+  o.exits = latency_exits(a.latency, profiler.n_layers());
+  if (o.exits.empty() || m.records.empty()) return {};
   o.n_decode = a.latency_decode;
   o.repeats = a.latency_repeats;
   o.n_threads = a.threads;
-  o.vision_ms = measure_vision_latency(*clip, view, {}, a.latency_repeats, a.threads);
-  o.images = {&e};
-  o.chunks = tokenize_prompt(Tokenizer::from_gguf(model->file()), apply_prompt_template(tmpl, task.question, true));
-  Progress progress("latency", static_cast<int64_t>(exits.size()) * o.repeats, "runs");
-  const auto rows = measure_exit_latency(model, o, &progress);
+  Progress progress("latency", static_cast<int64_t>(o.exits.size()) * o.repeats, "runs");
+  auto rows = profiler.measure_latency(m.records.front(), o, &progress);
   progress.finish();
-  std::vector<LayerLatency> out;
-  for (const auto& row : rows) out.push_back({row.exit_layer, row.vision_ms, row.prefill_ms, row.decode_ms});
-  return out;
+  return rows;
 }
 
 void print_summary(const Profile& p, std::FILE* f) {
@@ -194,7 +175,7 @@ void run_profile(const ProfileArgs& a) {
     p = merge_profiles(profiles);
   }
 
-  p.latency = measure_latency(a, tasks, manifest, *tmpl, profiler.n_layers());
+  p.latency = measure_latency(a, profiler, manifest);
   save_profile(a.out, p);
   if (!a.csv.empty()) write_text_file(a.csv, profile_counts_csv(p));
   std::filesystem::remove(ro.checkpoint);

@@ -324,6 +324,21 @@ Profile Profiler::run(const Manifest& manifest, const ProfileRunOptions& o) {
   return p;
 }
 
+std::vector<LayerLatency> Profiler::measure_latency(const ManifestRecord& record, ExitLatencyOptions options,
+                                                   Progress* progress) {
+  Impl& m = *impl_;
+  const TaskDefinition& task = m.task(record.task);
+  const ImageRGB8 view = crop_for_task(task, record.box, m.load_image(record.image));
+  const ImageEmbedding e = embed_image(*m.clip, view, m.setup.image_options, m.session->pool());
+  options.vision_ms = measure_vision_latency(*m.clip, view, m.setup.image_options, options.repeats, options.n_threads);
+  options.images = {&e};
+  options.chunks = tokenize_prompt(*m.tokenizer, apply_prompt_template(m.setup.prompt_template, task.question, true));
+  std::vector<LayerLatency> out;
+  for (const auto& row : measure_exit_latency(m.model, options, progress))
+    out.push_back({row.exit_layer, row.vision_ms, row.prefill_ms, row.decode_ms});
+  return out;
+}
+
 std::string manifest_digest(const Manifest& manifest) {
   // Image paths relative to the manifest's folder: the same dataset copied elsewhere (another machine of a
   // sharded run) has the same digest.

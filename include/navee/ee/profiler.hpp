@@ -9,6 +9,7 @@
 // the same arithmetic on the same positions.
 
 #include <navee/core/error.hpp>
+#include <navee/ee/exit_latency.hpp>
 #include <navee/ee/profile.hpp>
 #include <navee/ee/task.hpp>
 #include <navee/io/manifest.hpp>
@@ -69,6 +70,11 @@ class Profiler {
   SampleResult profile_record(const ManifestRecord& record, int64_t index);
   // Every record of the shard (index % count == shard index), with checkpoint/resume and progress.
   Profile run(const Manifest& manifest, const ProfileRunOptions& options);
+  // Lat(l) on one record as profiling sees it (its task's view of the image, its question): vision once,
+  // then the multimodal prefill and per-token decode at each of options.exits, with the models already
+  // loaded here (the measurement of navee bench-exits; options.chunks/images/vision_ms are filled in).
+  std::vector<LayerLatency> measure_latency(const ManifestRecord& record, ExitLatencyOptions options,
+                                            Progress* progress = nullptr);
 
  private:
   struct Impl;
