@@ -24,12 +24,7 @@ std::string trim(std::string s) {
   return s;
 }
 
-std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test::read_text_file;
 
 TEST(LogitsCommand, WritesLogitsAndLayerDumpsLikeTheGoldenFiles) {
   NAVEE_REQUIRE_SHARED("golden/text/tiny-llama-f16");
@@ -78,7 +73,7 @@ TEST(GenerateCommand, LlamaCppNumericsContinueLikeTheReference) {
                             (golden / "tokens.txt").string(), "-n", "16", "--exit-layer", "2", "--numerics", "llama.cpp"},
                            test::Stderr::Drop);
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_EQ(trim(r.out), trim(read_text(golden / "greedy.txt")));
+  EXPECT_EQ(trim(r.out), trim(read_text_file(golden / "greedy.txt")));
 }
 
 TEST(LogitsCommand, ExitLayerMatchesTheTruncatedModel) {
@@ -103,7 +98,7 @@ TEST(GenerateCommand, GreedyTokensEqualTheGoldenExitContinuation) {
                             (golden / "tokens.txt").string(), "-n", "16", "--exit-layer", "2"},
                            test::Stderr::Drop);
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_EQ(trim(r.out), trim(read_text(golden / "greedy.txt")));
+  EXPECT_EQ(trim(r.out), trim(read_text_file(golden / "greedy.txt")));
 }
 
 TEST(GenerateCommand, FullDepthGreedyStartsLikeTheReference) {

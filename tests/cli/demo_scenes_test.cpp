@@ -12,6 +12,7 @@
 #include <navee/model/tokenizer.hpp>
 
 #include "support/run_command.hpp"
+#include "support/shared_data.hpp"
 #include "support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
@@ -22,7 +23,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -35,29 +35,10 @@ fs::path tool(const std::string& name) { return fs::path(NAVEE_BINARY_DIR) / "bi
 fs::path shipped_tasks() { return fs::path(__FILE__).parent_path().parent_path().parent_path() / "config" / "tasks"; }
 
 test::CommandResult run_tool(const std::string& name, const std::vector<std::string>& args) {
-  std::string command = test::shell_quote(tool(name).string());
-  for (const auto& a : args) command += ' ' + test::shell_quote(a);
-  command += " 2>&1";
-  test::CommandResult run;
-  std::FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    ADD_FAILURE() << "popen failed for " << command;
-    return run;
-  }
-  char buffer[4096];
-  size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) run.out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
+  return test::run_program(tool(name), args);
 }
 
-std::string read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read_bytes(const fs::path& p) { return test::read_text_file(p); }
 
 ManifestLoadOptions strict_against_shipped_tasks() {
   ManifestLoadOptions o;

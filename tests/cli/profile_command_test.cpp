@@ -14,7 +14,6 @@
 #include <chrono>
 #include <csignal>
 #include <fstream>
-#include <sstream>
 #include <thread>
 #include <fcntl.h>
 #include <sys/wait.h>
@@ -49,12 +48,7 @@ struct ProfileCli {
   NAVEE_REQUIRE_SHARED(test::kMmproj15);  \
   NAVEE_REQUIRE_SHARED("fixtures/images/portrait450x1000.jpg")
 
-std::string read_all(const std::filesystem::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using test::read_text_file;
 
 // Everything a profile says about the data (not the shard bookkeeping or timing).
 void expect_same_results(const Profile& a, const Profile& b) {
@@ -77,7 +71,7 @@ TEST(ProfileCommand, ProfileSelectReportEndToEnd) {
   EXPECT_EQ(p.samples.size(), 12u);
   EXPECT_EQ(p.latency.size(), 8u);
   for (const auto& l : p.latency) EXPECT_GT(l.prefill_ms, 0) << "exit " << l.exit_layer;
-  EXPECT_NE(read_all(c.dir / "counts.csv").find("pedestrian"), std::string::npos);
+  EXPECT_NE(read_text_file(c.dir / "counts.csv").find("pedestrian"), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(c.dir / "profile.json.checkpoint")) << "a finished run leaves no checkpoint";
 
   r = run_navee({"select", "--profile", (c.dir / "profile.json").string(), "--policy", "tolerance", "--epsilon", "0.1",
@@ -113,7 +107,7 @@ TEST(ProfileCommand, ProfileSelectReportEndToEnd) {
 
   r = run_navee({"report", "--profile", (c.dir / "profile.json").string(), "--out", (c.dir / "report.html").string()});
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  const std::string html = read_all(c.dir / "report.html");
+  const std::string html = read_text_file(c.dir / "report.html");
   EXPECT_NE(html.find("<svg"), std::string::npos);
   EXPECT_NE(html.find("pedestrian"), std::string::npos);
   EXPECT_NE(r.out.find("pedestrian"), std::string::npos) << r.out;

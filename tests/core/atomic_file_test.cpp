@@ -3,11 +3,12 @@
 #include <navee/core/atomic_file.hpp>
 #include <navee/core/error.hpp>
 
+#include "support/shared_data.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 namespace {
@@ -19,10 +20,7 @@ TEST(AtomicFile, ReplacesAndLeavesNoTemporary) {
   const auto file = dir / "out.txt";
   navee::write_text_file_atomically(file, "first");
   navee::write_text_file_atomically(file, "second");
-  std::ifstream in(file);
-  std::stringstream text;
-  text << in.rdbuf();
-  EXPECT_EQ(text.str(), "second");
+  EXPECT_EQ(navee::test::read_text_file(file), "second");
   size_t entries = 0;
   for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++entries;
   EXPECT_EQ(entries, 1U);

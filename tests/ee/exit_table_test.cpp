@@ -1,26 +1,20 @@
 // Exit tables: YAML round trip, every validation the loader makes (with source, line and key), entries
 // made from selections, and the model check the runtime makes.
 
+#include "support/error_text.hpp"
+
 #include <navee/core/error.hpp>
 #include <navee/ee/exit_table.hpp>
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <functional>
 #include <unistd.h>
 
 namespace navee {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::error_of;
 
 const std::string kModelSha = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
 const std::string kMmprojSha = "fedcba9876543210fedcba9876543210fedcba9876543210fedcba9876543210";

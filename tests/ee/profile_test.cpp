@@ -1,6 +1,8 @@
 // Profiles: per-layer counts, the JSON file (exact round trip, every validation), CSV, and merging shards
 // into exactly what a single run gives.
 
+#include "support/error_text.hpp"
+
 #include <navee/core/error.hpp>
 #include <navee/ee/profile.hpp>
 
@@ -65,14 +67,7 @@ Profile random_profile(int n_layers, int64_t n_records, uint32_t seed) {
   return p;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::error_of;
 
 // ---- counts ----
 

@@ -2,6 +2,7 @@
 // model truncated to K blocks predicts, for each scoring mode; and results must not depend on record order,
 // prefix reuse, threads, sharding or resuming.
 
+#include "support/error_text.hpp"
 #include "support/profiling_fixture.hpp"
 
 #include <navee/ee/crop.hpp>
@@ -235,12 +236,8 @@ TEST(Profiler, RefusesACheckpointOfAnotherManifest) {
   (void)profiler.run(f.manifest, o);
   Fixture other(4);
   o.resume = true;
-  try {
-    (void)profiler.run(other.manifest, o);
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("manifest"), std::string::npos) << e.what();
-  }
+  const std::string what = test::error_of([&] { (void)profiler.run(other.manifest, o); });
+  EXPECT_NE(what.find("manifest"), std::string::npos) << what;
 }
 
 TEST(Profiler, BoxTaskWithoutABoxNamesTheRecord) {
@@ -252,20 +249,10 @@ TEST(Profiler, BoxTaskWithoutABoxNamesTheRecord) {
   r.label = "red";
   r.id = "no-box";
   r.box.reset();
-  try {
-    (void)profiler.profile_record(r, 0);
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("no-box"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("box"), std::string::npos) << e.what();
-  }
+  const std::string what = test::error_of([&] { (void)profiler.profile_record(r, 0); });
+  EXPECT_NE(what.find("no-box"), std::string::npos) << what;
+  EXPECT_NE(what.find("box"), std::string::npos) << what;
 }
-
-}  // namespace
-}  // namespace navee
-
-namespace navee {
-namespace {
 
 TEST(Profiler, ABadImageMidRunKeepsTheWorkDoneInTheCheckpoint) {
   REQUIRE_FIXTURES();
@@ -277,14 +264,9 @@ TEST(Profiler, ABadImageMidRunKeepsTheWorkDoneInTheCheckpoint) {
   ProfileRunOptions o;
   o.checkpoint = f.dir / "cp.json";
   o.checkpoint_interval_s = 1e9;  // only the failure writes it
-  try {
-    (void)profiler.run(f.manifest, o);
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("r3"), std::string::npos) << what;
-    EXPECT_NE(what.find("--resume"), std::string::npos) << what;
-  }
+  const std::string what = test::error_of([&] { (void)profiler.run(f.manifest, o); });
+  EXPECT_NE(what.find("r3"), std::string::npos) << what;
+  EXPECT_NE(what.find("--resume"), std::string::npos) << what;
   EXPECT_EQ(load_profile(o.checkpoint.string()).samples.size(), 3u);
 }
 

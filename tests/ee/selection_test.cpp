@@ -1,25 +1,19 @@
 // Exit selection: the rules on crafted count tables (the paper's worked example among them), the binomial
 // bound against an independent brute-force computation, select_exit on crafted profiles, and Lat(l).
 
+#include "support/error_text.hpp"
+
 #include <navee/core/error.hpp>
 #include <navee/ee/selection.hpp>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <functional>
 
 namespace navee {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::error_of;
 
 // ---- the rules on bare counts ----
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "image_encoders.hpp"
+#include "support/error_text.hpp"
 #include "support/shared_data.hpp"
 
 namespace {
@@ -23,12 +24,7 @@ using navee::ImageLimits;
 
 // The message of the navee::Error that decoding throws ("" when it does not throw).
 std::string error_of(std::span<const std::byte> bytes, const std::string& name, const ImageLimits& limits = {}) {
-  try {
-    (void)decode_image_bytes(bytes, name, limits);
-  } catch (const navee::Error& e) {
-    return e.what();
-  }
-  return "";
+  return navee::test::error_of([&] { (void)decode_image_bytes(bytes, name, limits); });
 }
 
 std::vector<std::byte> sample_png(bool interlaced) {

@@ -14,7 +14,6 @@
 #include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 #include <string>
 
 namespace nav = navee::nav;
@@ -124,12 +123,7 @@ void expect_plausible_centerlines(const nav::LaneletMap& map) {
   EXPECT_GE(static_cast<double>(within), 0.97 * static_cast<double>(map.lanelets.size()));
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using navee::test::read_text_file;
 
 bool has_warning(const nav::LaneletMap& map, const std::string& kind, nav::Id id, const std::string& fragment) {
   return std::any_of(map.warnings.begin(), map.warnings.end(), [&](const nav::MapWarning& w) {
@@ -242,7 +236,7 @@ TEST(NavOsmLoader, BufferLoadEqualsFileLoad) {
   NAVEE_REQUIRE_SHARED(kAutoware);
   const auto path = navee::test::shared_path(kAutoware).string();
   const nav::LaneletMap a = nav::load_file(path);
-  const nav::LaneletMap b = nav::load_buffer(read_text(path), {}, "sample");
+  const nav::LaneletMap b = nav::load_buffer(read_text_file(path), {}, "sample");
   EXPECT_EQ(a.nodes.size(), b.nodes.size());
   EXPECT_EQ(a.lanelets.size(), b.lanelets.size());
   EXPECT_EQ(b.source, "sample");

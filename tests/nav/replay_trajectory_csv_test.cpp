@@ -1,5 +1,7 @@
 // Trajectory CSV: accepted forms, speeds, and errors with line numbers.
 
+#include "support/error_text.hpp"
+
 #include <navee/core/error.hpp>
 #include <navee/nav/trajectory.hpp>
 
@@ -10,12 +12,7 @@ namespace {
 using navee::nav::parse_trajectory_csv;
 
 std::string error_of(const std::string& text) {
-  try {
-    parse_trajectory_csv(text, "drive.csv");
-  } catch (const navee::Error& e) {
-    return e.what();
-  }
-  return "";
+  return navee::test::error_of([&] { parse_trajectory_csv(text, "drive.csv"); });
 }
 
 TEST(ReplayTrajectoryCsv, ParsesWithAndWithoutSpeed) {

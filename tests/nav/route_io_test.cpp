@@ -1,5 +1,7 @@
 // Route JSON files and atomic writes.
 
+#include "support/error_text.hpp"
+
 #include <navee/core/error.hpp>
 #include <navee/nav/route_io.hpp>
 
@@ -14,12 +16,7 @@ namespace {
 using navee::nav::parse_route_json;
 
 std::string error_of(const std::string& text) {
-  try {
-    parse_route_json(text, "r.json");
-  } catch (const navee::Error& e) {
-    return e.what();
-  }
-  return "";
+  return navee::test::error_of([&] { parse_route_json(text, "r.json"); });
 }
 
 TEST(RouteIo, ParsesWhatNavRouteWrites) {

@@ -1,5 +1,7 @@
 // Scene-context rules from YAML: the shipped file, and errors that name the file, the line and the key.
 
+#include "support/error_text.hpp"
+
 #include <navee/core/error.hpp>
 #include <navee/nav/scene_context.hpp>
 
@@ -35,12 +37,7 @@ contexts:
 
 // The message of the error parse_scene_context_rules throws for `yaml` ("" when it does not throw).
 std::string error_of(const std::string& yaml) {
-  try {
-    parse_scene_context_rules(yaml, "rules.yaml");
-  } catch (const navee::Error& e) {
-    return e.what();
-  }
-  return "";
+  return navee::test::error_of([&] { parse_scene_context_rules(yaml, "rules.yaml"); });
 }
 
 std::string replaced(std::string text, const std::string& from, const std::string& to) {

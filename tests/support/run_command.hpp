@@ -26,8 +26,10 @@ inline std::filesystem::path navee_binary() { return std::filesystem::path(NAVEE
 
 enum class Stderr { Merge, Drop };
 
-inline CommandResult run_navee(const std::vector<std::string>& args, Stderr err = Stderr::Merge) {
-  std::string command = shell_quote(navee_binary().string());
+// Any program, its arguments each quoted for the shell.
+inline CommandResult run_program(const std::filesystem::path& program, const std::vector<std::string>& args,
+                                 Stderr err = Stderr::Merge) {
+  std::string command = shell_quote(program.string());
   for (const auto& a : args) command += ' ' + shell_quote(a);
   command += err == Stderr::Merge ? " 2>&1" : " 2>/dev/null";
   CommandResult run;
@@ -42,6 +44,10 @@ inline CommandResult run_navee(const std::vector<std::string>& args, Stderr err 
   const int status = ::pclose(pipe);
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return run;
+}
+
+inline CommandResult run_navee(const std::vector<std::string>& args, Stderr err = Stderr::Merge) {
+  return run_program(navee_binary(), args, err);
 }
 
 }  // namespace navee::test

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,14 @@ inline std::vector<float> read_f32_file(const std::filesystem::path& p) {
   std::vector<float> v(size / sizeof(float));
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(float)));
   return v;
+}
+
+// A whole file as bytes ("" when it cannot be opened: the comparison that follows then fails).
+inline std::string read_text_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::string s;
+  if (in) s.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return s;
 }
 
 // Whitespace-separated integers.
