@@ -33,10 +33,13 @@ PixelRect task_crop_rect(const TaskDefinition& task, const std::optional<Boundin
   return {ix0, iy0, ix1 - ix0, iy1 - iy0};
 }
 
-ImageRGB8 crop_for_task(const TaskDefinition& task, const std::optional<BoundingBox>& box, const ImageRGB8& image) {
-  const PixelRect r = task_crop_rect(task, box, image.width, image.height);
+ImageRGB8 crop_to_rect(const ImageRGB8& image, const PixelRect& r) {
   if (r == PixelRect{0, 0, image.width, image.height}) return image;
   return crop_image(image, r.x, r.y, r.width, r.height);
+}
+
+ImageRGB8 crop_for_task(const TaskDefinition& task, const std::optional<BoundingBox>& box, const ImageRGB8& image) {
+  return crop_to_rect(image, task_crop_rect(task, box, image.width, image.height));
 }
 
 }  // namespace navee

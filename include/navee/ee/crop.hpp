@@ -22,6 +22,8 @@ struct PixelRect {
 PixelRect task_crop_rect(const TaskDefinition& task, const std::optional<BoundingBox>& box, int image_width,
                          int image_height);
 
+// The rect's pixels (the image itself when the rect is the whole frame).
+ImageRGB8 crop_to_rect(const ImageRGB8& image, const PixelRect& rect);
 ImageRGB8 crop_for_task(const TaskDefinition& task, const std::optional<BoundingBox>& box, const ImageRGB8& image);
 
 }  // namespace navee
