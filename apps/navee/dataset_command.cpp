@@ -150,11 +150,7 @@ void run_check(const CheckArgs& a) {
   options.check_images = !a.no_check_images;
   if (!a.tasks.empty()) {
     const std::vector<std::filesystem::path> paths(a.tasks.begin(), a.tasks.end());
-    for (const TaskDefinition& t : load_tasks(paths)) {
-      std::vector<std::string> labels;
-      for (const TaskLabel& l : t.labels) labels.push_back(l.name);
-      options.known_labels.emplace_back(t.id, std::move(labels));
-    }
+    options.known_labels = known_labels(load_tasks(paths));
   }
   const Manifest m = load_manifest(a.manifest, options);
   report_problems(m);

@@ -100,11 +100,7 @@ void run_profile(const ProfileArgs& a) {
 
   ManifestLoadOptions mo;
   mo.strict = a.strict;
-  for (const auto& t : tasks) {
-    std::vector<std::string> labels;
-    for (const auto& l : t.labels) labels.push_back(l.name);
-    mo.known_labels.emplace_back(t.id, labels);
-  }
+  mo.known_labels = known_labels(tasks);
   const Manifest manifest = load_manifest(a.manifest, mo);
   if (!manifest.problems.empty())
     std::fprintf(stderr, "%s", format_problems(manifest.problems).c_str());
@@ -137,9 +133,7 @@ void run_profile(const ProfileArgs& a) {
   ro.checkpoint_interval_s = a.checkpoint_every;
   ro.stop = &stop_requested();
   ro.limit = a.limit;
-  int64_t in_shard = 0;
-  for (int64_t i = shard.index; i < static_cast<int64_t>(manifest.records.size()); i += shard.count) ++in_shard;
-  if (a.limit > 0) in_shard = std::min(in_shard, a.limit);
+  const int64_t in_shard = records_in_shard(static_cast<int64_t>(manifest.records.size()), shard, a.limit);
   Progress progress(world ? fmt::format("profile rank {}", world->rank()) : std::string("profile"), in_shard, "samples");
   if (!root) progress.set_visible(false);
   ro.progress = &progress;

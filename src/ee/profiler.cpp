@@ -35,7 +35,6 @@ int32_t argmax_token(std::span<const float> logits) {
   return static_cast<int32_t>(std::max_element(logits.begin(), logits.end()) - logits.begin());
 }
 
-
 // What the prefix cache is keyed on: the image file, the pixels the task looks at, and every prompt
 // position before the question's final text chunk.
 std::string prefix_key(const ManifestRecord& r, const PixelRect& rect, std::span<const PromptChunk> prefix) {
@@ -59,7 +58,12 @@ struct Profiler::Impl {
   std::shared_ptr<const ClipVisionModel> clip;
   std::optional<Tokenizer> tokenizer;
   ModelIdentity identity;
-  std::map<std::string, LabelForms, std::less<>> forms;
+  // Per task, prepared once: its answer forms' tokens and its prompt's chunks.
+  struct TaskPrompt {
+    LabelForms forms;
+    std::vector<PromptChunk> chunks;
+  };
+  std::map<std::string, TaskPrompt, std::less<>> prompts;
   std::unique_ptr<DecoderSession> session;
 
   // The decoded prefix currently in the session (see prefix_key) and the image it was built from.
@@ -102,8 +106,7 @@ struct Profiler::Impl {
         continue;
       }
       if (!embedding) {
-        const ImageRGB8 view = rect == PixelRect{0, 0, full.width, full.height} ? full : crop_image(full, rect.x, rect.y, rect.width, rect.height);
-        embedding = embed_image(*clip, view, setup.image_options, session->pool());
+        embedding = embed_image(*clip, crop_to_rect(full, rect), setup.image_options, session->pool());
       }
       session->eval_embeddings(embedding->rows, embedding->n_rows, none);
     }
@@ -116,12 +119,12 @@ struct Profiler::Impl {
     const TaskDefinition& t = task(r.task);
     const int label = t.label_index(r.label);
     if (label < 0) fail("record '{}' (line {}): label '{}' is not one of task '{}''s labels", r.id, r.line, r.label, t.id);
-    const LabelForms& f = forms.at(t.id);
+    const TaskPrompt& prompt = prompts.at(t.id);
+    const LabelForms& f = prompt.forms;
     const int L = model->n_layer();
     const size_t n_labels = t.labels.size();
 
-    const auto chunks = tokenize_prompt(*tokenizer, apply_prompt_template(setup.prompt_template, t.question, true));
-    const std::span<const int32_t> question = prepare(r, t, chunks);
+    const std::span<const int32_t> question = prepare(r, t, prompt.chunks);
 
     SampleResult s;
     s.index = index;
@@ -197,7 +200,10 @@ Profiler::Profiler(ProfilerSetup setup) : impl_(std::make_unique<Impl>()) {
   m.clip = ClipVisionModel::load(m.setup.mmproj_path);
   check_vision_fits_text(*m.clip, *m.model);
   m.tokenizer = Tokenizer::from_gguf(m.model->file());
-  for (const auto& t : m.setup.tasks) m.forms.emplace(t.id, tokenize_labels(t, *m.tokenizer));
+  for (const auto& t : m.setup.tasks)
+    m.prompts.emplace(t.id, Impl::TaskPrompt{tokenize_labels(t, *m.tokenizer),
+                                             tokenize_prompt(*m.tokenizer, apply_prompt_template(m.setup.prompt_template,
+                                                                                                 t.question, true))});
 
   m.identity = identify_model_files(m.setup.model_path, *m.model, m.setup.mmproj_path);
 
@@ -226,7 +232,7 @@ Profile Profiler::empty_profile(const Manifest& manifest) const {
     if (!used.contains(t.id)) continue;
     ProfileTask pt;
     pt.id = t.id;
-    for (const auto& l : t.labels) pt.labels.push_back(l.name);
+    pt.labels = t.label_names();
     pt.scoring = std::string(scoring_mode_name(t.scoring));
     p.tasks.push_back(std::move(pt));
   }
@@ -284,11 +290,9 @@ Profile Profiler::run(const Manifest& manifest, const ProfileRunOptions& o) {
   }
 
   std::vector<int64_t> todo;
-  int64_t in_shard = 0;
-  for (int64_t i = 0; i < static_cast<int64_t>(manifest.records.size()); ++i) {
-    if (i % o.shard.count != o.shard.index) continue;
-    if (o.limit > 0 && in_shard >= o.limit) break;
-    ++in_shard;
+  const int64_t in_shard = records_in_shard(static_cast<int64_t>(manifest.records.size()), o.shard, o.limit);
+  for (int64_t k = 0; k < in_shard; ++k) {
+    const int64_t i = o.shard.index + k * o.shard.count;
     if (!done.contains(i)) todo.push_back(i);
   }
 
@@ -301,7 +305,8 @@ Profile Profiler::run(const Manifest& manifest, const ProfileRunOptions& o) {
     save_profile(o.checkpoint.string(), copy);
     last_checkpoint = clock::now();
   };
-  if (o.progress != nullptr) o.progress->set(0);
+  // Resumed samples count as done, so that the rate and ETA describe what is left.
+  if (o.progress != nullptr) o.progress->set(in_shard - static_cast<int64_t>(todo.size()));
   for (int64_t i : todo) {
     if (o.stop != nullptr && o.stop->load()) {
       write_checkpoint();
@@ -332,11 +337,16 @@ std::vector<LayerLatency> Profiler::measure_latency(const ManifestRecord& record
   const ImageEmbedding e = embed_image(*m.clip, view, m.setup.image_options, m.session->pool());
   options.vision_ms = measure_vision_latency(*m.clip, view, m.setup.image_options, options.repeats, options.n_threads);
   options.images = {&e};
-  options.chunks = tokenize_prompt(*m.tokenizer, apply_prompt_template(m.setup.prompt_template, task.question, true));
+  options.chunks = m.prompts.at(task.id).chunks;
   std::vector<LayerLatency> out;
   for (const auto& row : measure_exit_latency(m.model, options, progress))
     out.push_back({row.exit_layer, row.vision_ms, row.prefill_ms, row.decode_ms});
   return out;
+}
+
+int64_t records_in_shard(int64_t n_records, const ShardSpec& shard, int64_t limit) {
+  const int64_t n = shard.index < n_records ? (n_records - shard.index + shard.count - 1) / shard.count : 0;
+  return limit > 0 ? std::min(n, limit) : n;
 }
 
 std::string manifest_digest(const Manifest& manifest) {

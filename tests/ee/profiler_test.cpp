@@ -79,6 +79,18 @@ double log_softmax_at(const std::vector<float>& logits, int32_t tok) {
   return static_cast<double>(logits[static_cast<size_t>(tok)] - m) - std::log(s);
 }
 
+TEST(Profiler, RecordsInShardCountsTheShardsMembersUpToTheLimit) {
+  for (int64_t n : {0, 1, 7, 12})
+    for (int count : {1, 2, 3, 5})
+      for (int index = 0; index < count; ++index)
+        for (int64_t limit : {0, 1, 2, 100}) {
+          int64_t want = 0;
+          for (int64_t i = 0; i < n; ++i) want += i % count == index ? 1 : 0;
+          if (limit > 0) want = std::min(want, limit);
+          EXPECT_EQ(records_in_shard(n, {index, count}, limit), want) << n << " " << index << "/" << count << " " << limit;
+        }
+}
+
 TEST(Profiler, FirstTokenLensAtEveryExitIsTheTruncatedModel) {
   REQUIRE_FIXTURES();
   Fixture f(1);

@@ -81,6 +81,10 @@ class Profiler {
   std::unique_ptr<Impl> impl_;
 };
 
+// How many records run() profiles for `shard` of n_records (index % count == shard index), at most `limit`
+// when limit > 0: the progress total.
+int64_t records_in_shard(int64_t n_records, const ShardSpec& shard, int64_t limit = 0);
+
 // Manifest SHA-256 over the usable records' content (id, image, box, task, label, split), so that a
 // reformatted file with the same records profiles as the same dataset.
 std::string manifest_digest(const Manifest& manifest);

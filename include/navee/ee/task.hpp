@@ -17,6 +17,8 @@
 // SentencePiece: the leading-space piece, "▁Red"); a label's probability is the sum over its forms of the
 // softmax over all the task's forms.
 
+#include <navee/io/manifest.hpp>
+
 #include <filesystem>
 #include <optional>
 #include <span>
@@ -58,6 +60,7 @@ struct TaskDefinition {
   std::string source;  // "FILE:LINE" of the definition, for messages
   // Index of the label named `name`, or -1.
   int label_index(std::string_view name) const;
+  std::vector<std::string> label_names() const;
 };
 
 // One file holds a `tasks:` list. Errors name the file, the line and the key (unknown keys, duplicate
@@ -67,6 +70,8 @@ std::vector<TaskDefinition> load_tasks(const std::filesystem::path& path);
 // Several files or folders (every *.yaml inside, sorted); ids must be unique across them.
 std::vector<TaskDefinition> load_tasks(std::span<const std::filesystem::path> paths);
 const TaskDefinition& find_task(std::span<const TaskDefinition> tasks, std::string_view id);  // throws naming the known ids
+// Task id -> label names, for checking a manifest against the tasks (ManifestLoadOptions::known_labels).
+ManifestLoadOptions::KnownLabels known_labels(std::span<const TaskDefinition> tasks);
 
 // A task's answer forms tokenized as they continue the prompt.
 struct LabelForms {
