@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <utility>
 
 namespace navee::cli {
 
@@ -63,8 +64,9 @@ void run(const BenchExitsArgs& a) {
     check_vision_fits_text(*clip, *model);
     const ImageRGB8 image = decode_image_file(a.image);
     ThreadPool pool(a.threads);
-    embedding = embed_image(*clip, image, {}, pool);
-    o.vision_ms = measure_vision_latency(*clip, image, {}, a.repeats, a.threads);
+    VisionLatency vision = measure_vision_latency(*clip, image, {}, a.repeats, pool);
+    embedding = std::move(vision.embedding);
+    o.vision_ms = vision.median_ms;
     o.images = {&embedding};
     o.chunks = tokenize_prompt(Tokenizer::from_gguf(model->file()), apply_prompt_template(*tmpl, a.question, true));
     std::printf("frame   %s: %dx%d, %d tiles, %lld image rows; vision %.1f ms (median of %d)\n", a.image.c_str(),

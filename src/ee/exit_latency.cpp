@@ -121,18 +121,18 @@ std::vector<ExitLatencyRow> measure_exit_latency(std::shared_ptr<const LlamaMode
   return rows;
 }
 
-double measure_vision_latency(const ClipVisionModel& clip, const ImageRGB8& image, const LlavaImageOptions& options,
-                              int repeats, int n_threads) {
+VisionLatency measure_vision_latency(const ClipVisionModel& clip, const ImageRGB8& image,
+                                     const LlavaImageOptions& options, int repeats, ThreadPool& pool) {
   if (repeats < 1) fail("repeats must be >= 1 (got {})", repeats);
-  ThreadPool pool(n_threads);
-  (void)embed_image(clip, image, options, pool);
+  VisionLatency v{embed_image(clip, image, options, pool), 0.0};
   std::vector<double> ms;
   for (int r = 0; r < repeats; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
     (void)embed_image(clip, image, options, pool);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
-  return median(ms);
+  v.median_ms = median(ms);
+  return v;
 }
 
 std::string format_exit_latency_table(const std::vector<ExitLatencyRow>& rows, int n_layer) {

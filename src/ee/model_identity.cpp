@@ -4,16 +4,6 @@
 
 namespace navee {
 
-namespace {
-
-std::string string_meta(const gguf::Reader& f, const std::string& key) {
-  const auto* v = f.find(key);
-  const std::string* str = v != nullptr ? v->as_string() : nullptr;
-  return str != nullptr ? *str : std::string();
-}
-
-}  // namespace
-
 ModelIdentity identify_model_files(const std::filesystem::path& model_path, const LlamaModel& model,
                                    const std::filesystem::path& mmproj_path) {
   ModelIdentity id;
@@ -23,8 +13,8 @@ ModelIdentity identify_model_files(const std::filesystem::path& model_path, cons
     id.mmproj_path = mmproj_path.string();
     id.mmproj_sha256 = sha256_file(mmproj_path);
   }
-  id.architecture = string_meta(model.file(), "general.architecture");
-  id.name = string_meta(model.file(), "general.name");
+  id.architecture = model.hparams().architecture;
+  id.name = model.file().get_string("general.name").value_or("");
   id.n_layers = model.n_layer();
   return id;
 }

@@ -334,9 +334,9 @@ std::vector<LayerLatency> Profiler::measure_latency(const ManifestRecord& record
   Impl& m = *impl_;
   const TaskDefinition& task = m.task(record.task);
   const ImageRGB8 view = crop_for_task(task, record.box, m.load_image(record.image));
-  const ImageEmbedding e = embed_image(*m.clip, view, m.setup.image_options, m.session->pool());
-  options.vision_ms = measure_vision_latency(*m.clip, view, m.setup.image_options, options.repeats, options.n_threads);
-  options.images = {&e};
+  const VisionLatency vision = measure_vision_latency(*m.clip, view, m.setup.image_options, options.repeats, m.session->pool());
+  options.vision_ms = vision.median_ms;
+  options.images = {&vision.embedding};
   options.chunks = m.prompts.at(task.id).chunks;
   std::vector<LayerLatency> out;
   for (const auto& row : measure_exit_latency(m.model, options, progress))

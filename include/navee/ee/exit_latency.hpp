@@ -47,10 +47,14 @@ std::vector<int> quarter_exits(int n_layer);
 std::vector<ExitLatencyRow> measure_exit_latency(std::shared_ptr<const LlamaModel> model,
                                                  const ExitLatencyOptions& options, Progress* progress = nullptr);
 
-// Preprocessing + CLIP + projector of one image: the median wall time of `repeats` runs (one untimed run
-// first pages the weights in).
-double measure_vision_latency(const ClipVisionModel& clip, const ImageRGB8& image, const LlavaImageOptions& options,
-                              int repeats, int n_threads);
+// Preprocessing + CLIP + projector of one image: the image's rows (from a first, untimed run that also
+// pages the weights in) and the median wall time of `repeats` further runs.
+struct VisionLatency {
+  ImageEmbedding embedding;
+  double median_ms = 0;
+};
+VisionLatency measure_vision_latency(const ClipVisionModel& clip, const ImageRGB8& image,
+                                     const LlavaImageOptions& options, int repeats, ThreadPool& pool);
 
 // Table for terminals: exit, share of L, vision ms (when measured), prefill ms and tokens/s, decode ms/token and tokens/s, total,
 // saving against the full model (the last row whose exit is L, if measured).
