@@ -132,12 +132,11 @@ void run_run(const VisionArgs& a, const TextArgs& text, const RunArgs& r) {
   const ImageEmbedding e = embed(a, *clip, pool, decode_image_ms);
 
   const auto chunks = tokenize_prompt(tokenizer, apply_prompt_template(*template_kind, prompt, true));
-  int64_t n_text = 0;
-  for (const auto& c : chunks) n_text += static_cast<int64_t>(c.tokens.size());
-  DecoderSession s = open_session(t, model, n_text + e.n_rows + r.n_predict + 1, a.threads);
   std::vector<const ImageEmbedding*> images;
   for (const auto& c : chunks)
     if (c.kind == PromptChunk::Kind::Image) images.push_back(&e);
+  const int64_t n_prompt = prompt_positions(chunks, images);
+  DecoderSession s = open_session(t, model, n_prompt + r.n_predict + 1, a.threads);
   auto t0 = Clock::now();
   std::vector<float> logits = eval_prompt(s, chunks, images);
   const double prefill_ms = ms_since(t0);
@@ -164,7 +163,7 @@ void run_run(const VisionArgs& a, const TextArgs& text, const RunArgs& r) {
                "positions), decode %.1f ms (%zu tokens, %.1f ms/token)\n",
                a.image.c_str(), e.n_tiles, static_cast<long long>(e.n_rows),
                e.geometry ? "LLaVA-1.6 anyres" : "LLaVA-1.5", s.max_depth(), model->n_layer(), decode_image_ms,
-               e.preprocess_ms, e.vision_ms, prefill_ms, static_cast<long long>(n_text + e.n_rows), decode_ms,
+               e.preprocess_ms, e.vision_ms, prefill_ms, static_cast<long long>(n_prompt), decode_ms,
                answer.size(), answer.empty() ? 0.0 : decode_ms / static_cast<double>(answer.size()));
 }
 

@@ -41,12 +41,7 @@ struct PromptSpec {
   std::vector<int32_t> ids;
   const ExitLatencyOptions* mm = nullptr;  // chunks + images when set
   int64_t n_positions() const {
-    if (mm == nullptr) return static_cast<int64_t>(ids.size());
-    int64_t n = 0;
-    size_t image = 0;
-    for (const auto& c : mm->chunks)
-      n += c.kind == PromptChunk::Kind::Text ? static_cast<int64_t>(c.tokens.size()) : mm->images.at(image++)->n_rows;
-    return n;
+    return mm == nullptr ? static_cast<int64_t>(ids.size()) : prompt_positions(mm->chunks, mm->images);
   }
 };
 

@@ -10,12 +10,29 @@ void check_vision_fits_text(const ClipVisionModel& clip, const LlamaModel& text)
          clip.file().display_name(), clip.n_output_embd(), text.file().display_name(), text.n_embd());
 }
 
-std::vector<float> eval_prompt(DecoderSession& session, std::span<const PromptChunk> chunks,
-                               std::span<const ImageEmbedding* const> images, const EvalRequest& request) {
+namespace {
+
+void check_images_match(std::span<const PromptChunk> chunks, std::span<const ImageEmbedding* const> images) {
   size_t n_images = 0;
   for (const auto& c : chunks) n_images += c.kind == PromptChunk::Kind::Image ? 1 : 0;
   if (n_images != images.size())
     fail("the prompt has {} <image> markers but {} images were given", n_images, images.size());
+}
+
+}  // namespace
+
+int64_t prompt_positions(std::span<const PromptChunk> chunks, std::span<const ImageEmbedding* const> images) {
+  check_images_match(chunks, images);
+  int64_t n = 0;
+  size_t image = 0;
+  for (const auto& c : chunks)
+    n += c.kind == PromptChunk::Kind::Text ? static_cast<int64_t>(c.tokens.size()) : images[image++]->n_rows;
+  return n;
+}
+
+std::vector<float> eval_prompt(DecoderSession& session, std::span<const PromptChunk> chunks,
+                               std::span<const ImageEmbedding* const> images, const EvalRequest& request) {
+  check_images_match(chunks, images);
   if (chunks.empty()) fail("the prompt is empty");
   EvalRequest quiet = request;
   quiet.logits = LogitsFor::None;
