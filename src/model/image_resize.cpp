@@ -97,52 +97,40 @@ uint8_t clip8(int64_t acc) {
   return static_cast<uint8_t>(std::clamp<int64_t>(v, 0, 255));
 }
 
+// One output pixel: n source pixels `step` bytes apart weighted by k, as PIL's ImagingResample* sum them.
+void weighted_pixel(const uint8_t* p, size_t step, const int32_t* k, int n, uint8_t* o) {
+  constexpr int64_t half = int64_t{1} << (kPrecisionBits - 1);
+  int64_t r = half, g = half, b = half;
+  for (int i = 0; i < n; ++i, p += step) {
+    r += int64_t{p[0]} * k[i];
+    g += int64_t{p[1]} * k[i];
+    b += int64_t{p[2]} * k[i];
+  }
+  o[0] = clip8(r);
+  o[1] = clip8(g);
+  o[2] = clip8(b);
+}
+
 // Rows [row_begin, row_begin + dst.height) of src filtered along x into dst.
 void resample_horizontal(const ImageRGB8& src, int row_begin, const AxisFilter& f, ImageRGB8& dst) {
-  constexpr int64_t half = int64_t{1} << (kPrecisionBits - 1);
   for (int yy = 0; yy < dst.height; ++yy) {
     const uint8_t* row = src.at(0, row_begin + yy);
     for (int xx = 0; xx < dst.width; ++xx) {
       const int xmin = f.first[static_cast<size_t>(xx)];
-      const int n = f.count[static_cast<size_t>(xx)];
       const int32_t* k = f.weights.data() + static_cast<size_t>(xx) * static_cast<size_t>(f.ksize);
-      int64_t r = half, g = half, b = half;
-      for (int x = 0; x < n; ++x) {
-        const uint8_t* p = row + static_cast<size_t>(xmin + x) * 3;
-        r += int64_t{p[0]} * k[x];
-        g += int64_t{p[1]} * k[x];
-        b += int64_t{p[2]} * k[x];
-      }
-      uint8_t* o = dst.at(xx, yy);
-      o[0] = clip8(r);
-      o[1] = clip8(g);
-      o[2] = clip8(b);
+      weighted_pixel(row + static_cast<size_t>(xmin) * 3, 3, k, f.count[static_cast<size_t>(xx)], dst.at(xx, yy));
     }
   }
 }
 
 // src filtered along y into dst; f.first is relative to src's first row.
 void resample_vertical(const ImageRGB8& src, const AxisFilter& f, ImageRGB8& dst) {
-  constexpr int64_t half = int64_t{1} << (kPrecisionBits - 1);
   const size_t stride = static_cast<size_t>(src.width) * 3;
   for (int yy = 0; yy < dst.height; ++yy) {
-    const int ymin = f.first[static_cast<size_t>(yy)];
     const int n = f.count[static_cast<size_t>(yy)];
     const int32_t* k = f.weights.data() + static_cast<size_t>(yy) * static_cast<size_t>(f.ksize);
-    const uint8_t* top = src.at(0, ymin);
-    for (int xx = 0; xx < dst.width; ++xx) {
-      int64_t r = half, g = half, b = half;
-      const uint8_t* p = top + static_cast<size_t>(xx) * 3;
-      for (int y = 0; y < n; ++y, p += stride) {
-        r += int64_t{p[0]} * k[y];
-        g += int64_t{p[1]} * k[y];
-        b += int64_t{p[2]} * k[y];
-      }
-      uint8_t* o = dst.at(xx, yy);
-      o[0] = clip8(r);
-      o[1] = clip8(g);
-      o[2] = clip8(b);
-    }
+    const uint8_t* top = src.at(0, f.first[static_cast<size_t>(yy)]);
+    for (int xx = 0; xx < dst.width; ++xx) weighted_pixel(top + static_cast<size_t>(xx) * 3, stride, k, n, dst.at(xx, yy));
   }
 }
 
