@@ -27,6 +27,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -79,33 +80,23 @@ int run(const fs::path& out, int frames, uint64_t seed) {
     const fs::path image = out / "frames" / (frame_id + ".png");
     navee::write_png(image, navee::demo::render_scene(scene));
 
-    for (size_t i = 0; i < scene.lights.size(); ++i) {
-      const auto& light = scene.lights[i];
+    const auto add = [&](std::string id, std::string task, std::string label, std::optional<navee::BoundingBox> box) {
       navee::ManifestRecord r;
-      r.id = fmt::format("{}/light-{}", frame_id, i + 1);
+      r.id = std::move(id);
       r.image = image;
-      r.box = to_box(light.housing);
-      r.task = kLightTask;
-      r.label = std::string(navee::demo::lamp_label(light.state));
+      r.box = box;
+      r.task = std::move(task);
+      r.label = std::move(label);
       ++counts[r.task + " " + r.label];
       records.push_back(std::move(r));
-    }
-    navee::ManifestRecord r;
-    r.id = frame_id + "/person";
-    r.image = image;
-    r.task = kPresenceTask;
-    r.label = scene.pedestrians.empty() ? "no" : "yes";
-    ++counts[r.task + " " + r.label];
-    records.push_back(std::move(r));
-
-    navee::ManifestRecord object;
-    object.id = frame_id + "/object";
-    object.image = image;
-    object.task = kObjectTask;
-    object.label = scene.pedestrians.empty() ? "no" : "yes";
-    object.box = to_box(scene.pedestrians.empty() ? scene.cones.front().box() : scene.pedestrians.front().box());
-    ++counts[object.task + " " + object.label];
-    records.push_back(std::move(object));
+    };
+    for (size_t i = 0; i < scene.lights.size(); ++i)
+      add(fmt::format("{}/light-{}", frame_id, i + 1), kLightTask,
+          std::string(navee::demo::lamp_label(scene.lights[i].state)), to_box(scene.lights[i].housing));
+    const std::string person_label = scene.pedestrians.empty() ? "no" : "yes";
+    add(frame_id + "/person", kPresenceTask, person_label, std::nullopt);
+    add(frame_id + "/object", kObjectTask, person_label,
+        to_box(scene.pedestrians.empty() ? scene.cones.front().box() : scene.pedestrians.front().box()));
   }
   navee::write_manifest(out / "manifest.jsonl", records);
 
