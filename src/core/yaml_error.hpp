@@ -8,6 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <string>
 #include <string_view>
 
@@ -33,6 +34,20 @@ inline std::string location(std::string_view source, const YAML::Node& node) {
 // A scalar's text for messages; collections are named, not dumped.
 inline std::string scalar_text(const YAML::Node& node) {
   return node.IsScalar() ? node.Scalar() : std::string("<not a scalar>");
+}
+
+// A finite number >= 0; `expected` words the requirement in the message ("a number >= 0 (a share of the
+// box's size)").
+inline double read_non_negative(std::string_view source, const YAML::Node& node, std::string_view key,
+                                std::string_view expected = "a number >= 0") {
+  double v = 0.0;
+  try {
+    v = node.as<double>();
+  } catch (const YAML::Exception&) {
+    fail_at(source, node, key, fmt::format("expected {}, got '{}'", expected, scalar_text(node)));
+  }
+  if (!std::isfinite(v) || v < 0.0) fail_at(source, node, key, fmt::format("expected {}, got {}", expected, v));
+  return v;
 }
 
 }  // namespace navee::yaml

@@ -104,14 +104,7 @@ std::string lower_ascii(std::string s) {
 }
 
 double read_margin(const Where& w, const YAML::Node& node) {
-  double v = 0.0;
-  try {
-    v = node.as<double>();
-  } catch (const YAML::Exception&) {
-    fail_at(w, node, fmt::format("expected a number >= 0 (a share of the box's size), got '{}'", scalar_text(node)));
-  }
-  if (!std::isfinite(v) || v < 0.0) fail_at(w, node, fmt::format("expected a number >= 0 (a share of the box's size), got {}", v));
-  return v;
+  return yaml::read_non_negative(w.source, node, w.key, "a number >= 0 (a share of the box's size)");
 }
 
 int read_int_in(const Where& w, const YAML::Node& node, int lo, int hi) {

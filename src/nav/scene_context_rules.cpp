@@ -29,14 +29,7 @@ struct Where {
 using yaml::scalar_text;
 
 double read_non_negative(const Where& w, const YAML::Node& node) {
-  double v = 0.0;
-  try {
-    v = node.as<double>();
-  } catch (const YAML::Exception&) {
-    fail_at(w, node, fmt::format("expected a number >= 0, got '{}'", scalar_text(node)));
-  }
-  if (!std::isfinite(v) || v < 0.0) fail_at(w, node, fmt::format("expected a number >= 0, got {}", v));
-  return v;
+  return yaml::read_non_negative(w.source, node, w.key);
 }
 
 int read_int(const Where& w, const YAML::Node& node) {
