@@ -57,7 +57,11 @@ if(NOT NAVEE_KERNELS_ONLY)
   navee_module(navee_ee ee)
   target_link_libraries(navee_ee PUBLIC navee_model navee_io PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 
+  # The online runtime: navigation context -> tasks -> exit layers over a camera stream (navee drive).
+  navee_module(navee_runtime runtime)
+  target_link_libraries(navee_runtime PUBLIC navee_ee navee_nav PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+
   # Umbrella target for applications.
   add_library(navee INTERFACE)
-  target_link_libraries(navee INTERFACE navee_ee navee_model navee_nav navee_io)
+  target_link_libraries(navee INTERFACE navee_runtime navee_ee navee_model navee_nav navee_io)
 endif()

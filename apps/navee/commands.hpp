@@ -29,4 +29,7 @@ void register_profile(CLI::App& app);
 void register_select(CLI::App& app);
 void register_report(CLI::App& app);
 
+// Nav-EE online: the runtime over a recorded drive
+void register_drive(CLI::App& app);
+
 }  // namespace navee::cli

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   navee::cli::register_profile(app);
   navee::cli::register_select(app);
   navee::cli::register_report(app);
+  navee::cli::register_drive(app);
 
   try {
     app.parse(argc, argv);

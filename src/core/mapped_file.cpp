@@ -2,7 +2,9 @@
 #include <navee/core/mapped_file.hpp>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
+#include <vector>
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -46,6 +48,44 @@ void prefetch_pages(std::span<const std::byte> bytes) {
   const auto end = reinterpret_cast<uintptr_t>(bytes.data()) + bytes.size();
   // Advice only: a failure costs speed, never correctness.
   ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_WILLNEED);
+}
+
+namespace {
+struct PageRange {
+  uintptr_t begin = 0, end = 0, page = 0;
+};
+PageRange page_range(std::span<const std::byte> bytes) {
+  const auto page = static_cast<uintptr_t>(::sysconf(_SC_PAGESIZE));
+  const auto begin = reinterpret_cast<uintptr_t>(bytes.data()) & ~(page - 1);
+  const auto end = (reinterpret_cast<uintptr_t>(bytes.data()) + bytes.size() + page - 1) & ~(page - 1);
+  return {begin, end, page};
+}
+}  // namespace
+
+void touch_pages(std::span<const std::byte> bytes) {
+  if (bytes.empty()) return;
+  prefetch_pages(bytes);
+  const PageRange r = page_range(bytes);
+  // One read per page, inside the span (its first page may start before it): volatile so that it is done.
+  unsigned sum = 0;
+  const auto* first = reinterpret_cast<const volatile unsigned char*>(bytes.data());
+  const uintptr_t base = reinterpret_cast<uintptr_t>(bytes.data());
+  for (uintptr_t p = r.begin; p < r.end; p += r.page) {
+    const uintptr_t at = p < base ? base : p;
+    if (at - base >= bytes.size()) break;
+    sum += first[at - base];
+  }
+  (void)sum;
+}
+
+double resident_fraction(std::span<const std::byte> bytes) {
+  if (bytes.empty()) return 1.0;
+  const PageRange r = page_range(bytes);
+  std::vector<unsigned char> vec((r.end - r.begin) / r.page);
+  if (::mincore(reinterpret_cast<void*>(r.begin), r.end - r.begin, vec.data()) != 0) return -1;
+  size_t n = 0;
+  for (unsigned char v : vec) n += v & 1u;
+  return static_cast<double>(n) / static_cast<double>(vec.size());
 }
 
 MappedFile::~MappedFile() {

@@ -49,19 +49,16 @@ DecoderSession::DecoderSession(std::shared_ptr<const LlamaModel> model, const Se
     v_cache_.emplace_back(new float[static_cast<size_t>(n_ctx_) * kv_dim]);
   }
   kv_len_.assign(static_cast<size_t>(max_depth_), 0);
-  prefetch_weights();
+  if (options.prefetch_depth < -1 || options.prefetch_depth > max_depth_)
+    fail("prefetch_depth {} is out of range: use -1 (max_depth), or 0 .. {}", options.prefetch_depth, max_depth_);
+  prefetch_weights(options.prefetch_depth < 0 ? max_depth_ : options.prefetch_depth);
 }
 
-void DecoderSession::prefetch_weights() const {
-  // The blocks this session can run, and the head; token_embd is read a row per token, so left to faults.
-  const auto bytes = [](const WeightMatrix& w) {
-    return std::span<const std::byte>(w.data, w.row_bytes() * static_cast<size_t>(w.rows));
-  };
-  prefetch_pages(bytes(model_->output()));
-  for (int l = 0; l < max_depth_; ++l) {
-    const LlamaBlock& b = model_->block(l);
-    for (const WeightMatrix* w : {&b.wq, &b.wk, &b.wv, &b.wo, &b.w_gate, &b.w_up, &b.w_down}) prefetch_pages(bytes(*w));
-  }
+void DecoderSession::prefetch_weights(int depth) const {
+  // The blocks this session will run, and the head; token_embd is read a row per token, so left to faults.
+  prefetch_pages(model_->head_bytes());
+  for (int l = 0; l < depth; ++l)
+    for (const auto bytes : model_->block_bytes(l)) prefetch_pages(bytes);
 }
 
 int DecoderSession::cached_depth() const {
@@ -122,13 +119,35 @@ std::vector<float> DecoderSession::forward(std::vector<float> x, int64_t n, cons
   const int exit_layer = request.exit_layer == 0 ? max_depth_ : request.exit_layer;
   check_room(n, exit_layer);
   const int64_t pos0 = n_past_;
+  std::vector<float> out = run_blocks(std::move(x), n, pos0, 0, exit_layer, request);
+  n_past_ = pos0 + n;
+  return out;
+}
+
+std::vector<float> DecoderSession::deepen(int64_t pos0, std::span<const float> residual, int64_t n_rows,
+                                          int from_depth, int to_depth, const EvalRequest& request) {
+  if (from_depth < 1 || to_depth <= from_depth || to_depth > max_depth_)
+    fail("deepen from {} to {} blocks: expected 1 <= from < to <= {} (this session's depth)", from_depth, to_depth,
+         max_depth_);
+  if (n_rows <= 0 || pos0 < 0 || pos0 + n_rows > n_past_)
+    fail("deepen positions {} .. {} are not cached (0 .. {})", pos0, pos0 + n_rows - 1, n_past_ - 1);
+  for (int l = from_depth; l < to_depth; ++l)
+    if (kv_len_[static_cast<size_t>(l)] < pos0)
+      fail("deepen positions {} .. {} through block {}: it holds KV rows for only {} earlier positions (deepen the "
+           "earlier positions first)",
+           pos0, pos0 + n_rows - 1, l, kv_len_[static_cast<size_t>(l)]);
+  return run_blocks(input_rows(residual, n_rows), n_rows, pos0, from_depth, to_depth, request);
+}
+
+std::vector<float> DecoderSession::run_blocks(std::vector<float> x, int64_t n, int64_t pos0, int from, int to,
+                                              const EvalRequest& request) {
   const int64_t n_embd = model_->n_embd();
-  for (int l = 0; l < exit_layer; ++l) {
+  for (int l = from; l < to; ++l) {
     run_block(l, x, n, pos0);
     if (request.observer != nullptr && *request.observer)
       (*request.observer)(l, std::span<const float>(x.data(), static_cast<size_t>(n * n_embd)), n);
   }
-  n_past_ = pos0 + n;
+  if (request.residual_out != nullptr) *request.residual_out = x;
   switch (request.logits) {
     case LogitsFor::None: return {};
     case LogitsFor::Last:

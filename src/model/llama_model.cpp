@@ -72,4 +72,18 @@ std::shared_ptr<const LlamaModel> LlamaModel::from_reader(std::shared_ptr<const 
   return m;
 }
 
+namespace {
+std::span<const std::byte> matrix_bytes(const WeightMatrix& w) {
+  return {w.data, w.row_bytes() * static_cast<size_t>(w.rows)};
+}
+}  // namespace
+
+std::array<std::span<const std::byte>, 7> LlamaModel::block_bytes(int i) const {
+  const LlamaBlock& b = block(i);
+  return {matrix_bytes(b.wq),     matrix_bytes(b.wk),   matrix_bytes(b.wv),    matrix_bytes(b.wo),
+          matrix_bytes(b.w_gate), matrix_bytes(b.w_up), matrix_bytes(b.w_down)};
+}
+
+std::span<const std::byte> LlamaModel::head_bytes() const { return matrix_bytes(output_); }
+
 }  // namespace navee

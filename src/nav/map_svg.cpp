@@ -105,6 +105,7 @@ std::string render_map_svg(const LaneletMap& map, const RouteLookahead& lookahea
     for (const Point2& p : ll.right_points) box.add(p.x, p.y);
   }
   for (const ReplaySample& s : replay.samples) box.add(s.pose.x, s.pose.y);
+  for (const MapSvgMarker& m : options.markers) box.add(m.x, m.y);
   if (box.empty()) box.add(0.0, 0.0);
   const double span_x = std::max(box.max_x - box.min_x, 1.0);
   const double span_y = std::max(box.max_y - box.min_y, 1.0);
@@ -197,6 +198,20 @@ std::string render_map_svg(const LaneletMap& map, const RouteLookahead& lookahea
     svg += "\n";
   }
   svg += "</g>\n";
+
+  // Caller's markers over the trajectory (no group at all without them: the picture stays as it was).
+  if (!options.markers.empty()) {
+    svg += R"(<g id="markers">)";
+    svg += "\n";
+    for (const MapSvgMarker& m : options.markers) {
+      if (!std::isfinite(m.x) || !std::isfinite(m.y)) continue;
+      svg += fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="4" fill="{}" stroke="{}" stroke-width="{}">)", f.px(m.x),
+                         f.py(m.y), xml_escape(m.colour), m.outlined ? "#e00000" : "#ffffff", m.outlined ? "2" : "0.8");
+      if (!m.title.empty()) svg += "<title>" + xml_escape(m.title) + "</title>";
+      svg += "</circle>\n";
+    }
+    svg += "</g>\n";
+  }
 
   // The route's events.
   svg += R"(<g id="events">)";

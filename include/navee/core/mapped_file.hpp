@@ -28,4 +28,12 @@ class MappedFile {
 // Asks the kernel to read these mapped pages now, in large requests (MADV_WILLNEED); returns at once.
 void prefetch_pages(std::span<const std::byte> bytes);
 
+// Reads one byte of every page (after prefetch_pages' advice), so that it returns only when all of them
+// are in memory and mapped: what a background page-in waits on, so that a later reader takes no fault.
+void touch_pages(std::span<const std::byte> bytes);
+
+// Share of the pages spanned by `bytes` that are resident in memory (mincore: for a file mapping, in the
+// page cache), in [0, 1]; -1 when the kernel cannot say.
+double resident_fraction(std::span<const std::byte> bytes);
+
 }  // namespace navee

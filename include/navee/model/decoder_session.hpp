@@ -33,6 +33,10 @@ struct SessionOptions {
   int max_depth = 0;    // blocks to allocate cache for: the deepest exit in use; 0: all blocks
   int n_threads = 0;    // 0: hardware concurrency
   Numerics numerics = Numerics::Exact;
+  // Blocks whose weights are paged in when the session opens; -1: all max_depth of them. The runtime
+  // allocates cache for every block (confidence escalation may go to L) but pages in only what the
+  // current scene's exits need, and pre-switches the rest when the map announces a deeper scene.
+  int prefetch_depth = -1;
 };
 
 enum class LogitsFor { None, Last, All };
@@ -45,6 +49,9 @@ struct EvalRequest {
   int exit_layer = 0;                   // blocks to run; 0: the session's max_depth
   LogitsFor logits = LogitsFor::Last;
   const LayerObserver* observer = nullptr;
+  // Receives the residual rows after the last block run ([n][n_embd], before the final norm): what
+  // deepen() continues from when a shallow answer is not confident enough.
+  std::vector<float>* residual_out = nullptr;
 };
 
 class DecoderSession {
@@ -69,6 +76,15 @@ class DecoderSession {
   // Drops positions >= n (n <= n_past).
   void truncate(int64_t n);
 
+  // Runs blocks from_depth .. to_depth-1 over the cached positions [pos0, pos0 + n_rows), given their
+  // residual after block from_depth-1 (an earlier call's residual_out): an evaluation continued deeper
+  // without redoing the blocks already run. Each of those blocks must hold KV rows for at least the
+  // positions before pos0 (deepen earlier segments first); its rows from pos0 on are rewritten and any
+  // later ones dropped from it. The result is what a call at to_depth would have given, bit for bit:
+  // the same blocks on the same inputs. request.exit_layer is ignored (to_depth is the exit).
+  std::vector<float> deepen(int64_t pos0, std::span<const float> residual, int64_t n_rows, int from_depth,
+                            int to_depth, const EvalRequest& request = {});
+
   // The shared head on residual rows [n_rows][n_embd] (the lens): full vocabulary when token_ids is
   // empty ([n_rows][n_vocab]), else only those rows of the output matrix ([n_rows][token_ids.size()]).
   std::vector<float> head(std::span<const float> residual, int64_t n_rows, std::span<const int32_t> token_ids = {});
@@ -80,10 +96,12 @@ class DecoderSession {
                                                 std::span<const int32_t> token_ids = {});
 
  private:
-  void prefetch_weights() const;
+  void prefetch_weights(int depth) const;
   std::vector<float> embed(std::span<const int32_t> tokens) const;
   std::vector<float> input_rows(std::span<const float> rows, int64_t n_rows) const;
   std::vector<float> forward(std::vector<float> x, int64_t n, const EvalRequest& request);
+  std::vector<float> run_blocks(std::vector<float> x, int64_t n, int64_t pos0, int from, int to,
+                                const EvalRequest& request);
   void run_block(int layer, std::vector<float>& x, int64_t n, int64_t pos0);
   void run_attention(int layer, int64_t n, int64_t pos0);
   void check_room(int64_t n, int exit_layer) const;

@@ -8,6 +8,8 @@
 #include <navee/kernels/matmul.hpp>
 #include <navee/model/llama_hparams.hpp>
 
+#include <array>
+#include <cstddef>
 #include <filesystem>
 #include <memory>
 #include <span>
@@ -53,6 +55,11 @@ class LlamaModel {
   const WeightMatrix& output() const { return output_; }
   bool tied_output() const { return tied_output_; }
   const LlamaBlock& block(int i) const { return blocks_.at(static_cast<size_t>(i)); }
+
+  // The mapped bytes of block i's seven weight matrices (norm scales are tiny and left out), and of the
+  // head's output matrix: what paging in a block, or checking that it is resident, covers.
+  std::array<std::span<const std::byte>, 7> block_bytes(int i) const;
+  std::span<const std::byte> head_bytes() const;
 
  private:
   LlamaModel() = default;

@@ -9,14 +9,25 @@
 #include <navee/nav/trajectory.hpp>
 
 #include <string>
+#include <vector>
 
 namespace navee::nav {
+
+// An extra point drawn over the drive in map coordinates (e.g. where each camera frame was taken): a small
+// circle in `colour`, outlined red when `outlined`, with `title` as its tooltip (escaped).
+struct MapSvgMarker {
+  double x = 0.0, y = 0.0;  // map metres
+  std::string colour = "#333333";
+  bool outlined = false;
+  std::string title;
+};
 
 struct MapSvgOptions {
   double drawing_px = 1000.0;  // the longer side of the map drawing
   double margin_px = 30.0;
   double legend_px = 270.0;    // width of the legend column on the right
   std::string title;           // shown above the drawing (escaped)
+  std::vector<MapSvgMarker> markers;  // drawn after the trajectory; the drawing is fitted to include them
 };
 
 // The colour (#rrggbb) a context is drawn in: the default context first, then the rules in order.
