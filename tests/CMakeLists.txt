@@ -52,8 +52,8 @@ if(NOT NAVEE_KERNELS_ONLY)
   navee_test_area(cli LIBS navee)
   if(TARGET navee_test_cli AND TARGET navee_cli)
     add_dependencies(navee_test_cli navee_cli)  # the CLI tests run bin/navee
-    # ... and the generators of the demo's models and frames (tests/cli/demo_scenes_test.cpp)
-    add_dependencies(navee_test_cli navee_random_llama navee_random_mmproj navee_demo_scenes)
+    # ... and the generators of the demo's models and frames (tests/cli/demo_scenes_test.cpp, demo_drive_test.cpp)
+    add_dependencies(navee_test_cli navee_random_llama navee_random_mmproj navee_demo_scenes navee_demo_drive)
   endif()
 endif()
 

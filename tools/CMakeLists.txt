@@ -11,3 +11,8 @@ endfunction()
 navee_tool(navee_random_llama navee-random-llama make_random_llama.cpp)
 navee_tool(navee_random_mmproj navee-random-mmproj make_random_mmproj.cpp)
 navee_tool(navee_demo_scenes navee-demo-scenes make_demo_scenes.cpp demo_scene.cpp)
+# Frames along a recorded drive, with the map's lights and crosswalks, for `navee drive`
+# (tests/cli/demo_drive_test.cpp).
+find_package(nlohmann_json REQUIRED)
+navee_tool(navee_demo_drive navee-demo-drive make_demo_drive.cpp demo_scene.cpp)
+target_link_libraries(navee_demo_drive PRIVATE nlohmann_json::nlohmann_json)

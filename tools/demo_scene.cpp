@@ -275,6 +275,84 @@ Scene make_scene(Rng& rng, const std::vector<LampState>& states, bool with_pedes
   return s;
 }
 
+namespace {
+
+// The drive camera, fitted to draw_ground: a ground point Z metres ahead lies on the row whose renderer
+// depth 1/(t + 0.02) is Z / kNearGroundM, and the road's half-width there (420 t px) is kRoadHalfM. Heights
+// use the same scale, which puts the camera span * kRoadHalfM / 420 metres (2.3 m at 640x360) above ground.
+constexpr double kNearGroundM = 4.0;
+constexpr double kRoadHalfM = 5.0;
+constexpr double kRoadHalfPx = 420.0;
+constexpr double kNearestM = 4.6;  // nearer objects are drawn here, just above the bottom row (t = 0.85)
+
+struct DriveCamera {
+  int horizon = 0, span = 0, vanishing_x = 0;
+  static double t_at(double distance_m) { return kNearGroundM / std::max(kNearestM, distance_m) - 0.02; }
+  static double px_per_m(double t) { return kRoadHalfPx / kRoadHalfM * t; }
+  [[nodiscard]] double height_m() const { return span * kRoadHalfM / kRoadHalfPx; }
+  [[nodiscard]] double ground_y(double t) const { return horizon + t * span - 0.5; }
+  [[nodiscard]] double x_at(double t, double lateral_m) const { return vanishing_x + px_per_m(t) * lateral_m; }
+};
+
+int round_to_int(double v) { return static_cast<int>(std::lround(v)); }
+// std::clamp with lo > hi is undefined; a frame too small for the object keeps it at lo.
+int clamp_int(int v, int lo, int hi) { return hi < lo ? lo : std::clamp(v, lo, hi); }
+
+}  // namespace
+
+Scene make_drive_scene(const DriveSceneSpec& spec) {
+  Scene s;
+  s.width = spec.width;
+  s.height = spec.height;
+  s.horizon = spec.horizon;
+  // The road ahead turning left puts its far end, the vanishing point, left of the centre.
+  s.vanishing_x = spec.width / 2 - round_to_int(std::clamp(spec.bend_rad * 180.0, -120.0, 120.0));
+  s.daylight = spec.daylight;
+  // A dash Z metres ahead sits at renderer depth Z / kNearGroundM; driving d metres brings it d nearer,
+  // so the phase advances by 0.9 d / kNearGroundM and the paint stays put on the ground.
+  s.dash_phase = std::fmod(0.9 * std::max(0.0, spec.travelled_m) / kNearGroundM, 1.0);
+  s.texture_seed = spec.scenery_seed;
+  const DriveCamera cam{s.horizon, s.height - s.horizon, s.vanishing_x};
+
+  if (spec.light) {
+    const DriveLight& l = *spec.light;
+    const double t = DriveCamera::t_at(l.distance_m + kSignalBeyondStopLineM);
+    // True size would be 2 px at 60 m; grow it like perspective does (slowly far out, fast near).
+    const double nearness = 1.0 - std::clamp(l.distance_m / 60.0, 0.0, 1.0);
+    const int w = round_to_int(10.0 + 26.0 * std::pow(nearness, 1.5));
+    const int h = round_to_int(w * 2.7);
+    const double centre_height_m = l.hanging ? 5.5 : 4.2;
+    const double cx = cam.x_at(t, l.lateral_m);
+    const double cy = s.horizon + DriveCamera::px_per_m(t) * (cam.height_m() - centre_height_m);
+    TrafficLight light;
+    light.state = l.state;
+    light.hanging = l.hanging;
+    // In the sky, clear of the frame's edges: its pole or wire is drawn from the housing outwards.
+    light.housing = {clamp_int(round_to_int(cx - w / 2.0), 4, s.width - w - 4),
+                     std::max(4, std::min(round_to_int(cy - h / 2.0), s.horizon - h - 4)), w, h};
+    s.lights.push_back(light);
+  }
+  for (const DriveObject& o : spec.pedestrians) {
+    const double t = DriveCamera::t_at(o.distance_m);
+    Pedestrian p;
+    p.feet_y = std::min(s.height - 3, round_to_int(cam.ground_y(t)));
+    p.height = std::min(p.feet_y - 2, std::max(24, round_to_int(1.75 * 1.25 * DriveCamera::px_per_m(t))));
+    const int half = static_cast<int>(std::ceil(kHalfWidth * p.height)) + 2;
+    p.feet_x = clamp_int(round_to_int(cam.x_at(t, o.lateral_m)), half + 2, s.width - half - 2);
+    s.pedestrians.push_back(p);
+  }
+  if (spec.cone) {
+    const double t = DriveCamera::t_at(spec.cone->distance_m);
+    Cone cone;
+    cone.base_y = std::min(s.height - 3, round_to_int(cam.ground_y(t)));
+    cone.height = std::min(cone.base_y - 2, std::max(12, round_to_int(0.75 * 1.5 * DriveCamera::px_per_m(t))));
+    const int half = static_cast<int>(std::ceil(0.36 * cone.height)) + 2;
+    cone.base_x = clamp_int(round_to_int(cam.x_at(t, spec.cone->lateral_m)), half + 2, s.width - half - 2);
+    s.cones.push_back(cone);
+  }
+  return s;
+}
+
 ImageRGB8 render_scene(const Scene& s) {
   Canvas c(s.width, s.height);
   draw_sky(c, s);

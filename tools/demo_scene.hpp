@@ -1,5 +1,5 @@
 #pragma once
-// Synthetic driving frames for the demo (navee-demo-scenes): a road in perspective under a sky, lane
+// Synthetic driving frames for the demo (navee-demo-scenes, navee-demo-drive): a road in perspective under a sky, lane
 // markings, traffic lights (a dark housing with three lamps, at most one lit), sometimes a pedestrian and
 // sometimes a traffic cone (the object that the pedestrian task's "no" records look at).
 // Simple on purpose: what matters is that the pixels are real image files with real, exact boxes and
@@ -8,6 +8,7 @@
 #include <navee/core/image.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -65,6 +66,41 @@ struct Scene {
 // asked; without one there is always a cone, with one sometimes. Its layout comes from `rng`, the labels
 // from the caller (who balances them over the set).
 Scene make_scene(Rng& rng, const std::vector<LampState>& states, bool with_pedestrian);
+
+// A frame of a recorded drive (navee-demo-drive): the objects are placed by their distance ahead through one
+// fixed camera, so that consecutive frames move like video (things grow and slide outwards and downwards as
+// they come nearer). Distances are metres along the road ahead of the camera; lateral offsets are metres to
+// the right of the lane's centre (negative: left). The road is drawn 10 m wide with edge lines at +-4.3 m.
+struct DriveLight {
+  double distance_m = 0.0;  // to the stop line; the signal head stands kSignalBeyondStopLineM past it
+  double lateral_m = 0.0;
+  LampState state = LampState::Off;
+  bool hanging = true;      // over the road, else on a pole at the roadside
+};
+inline constexpr double kSignalBeyondStopLineM = 8.0;
+
+struct DriveObject {
+  double distance_m = 0.0;  // nearer than the bottom row of the frame (about 4.5 m) is drawn at that row
+  double lateral_m = 0.0;
+};
+
+struct DriveSceneSpec {
+  int width = 640, height = 360;
+  int horizon = 170;
+  double daylight = 1.0;
+  uint64_t scenery_seed = 0;  // buildings on the horizon and pixel noise
+  double travelled_m = 0.0;   // distance driven so far: moves the centre-line dashes with the ground
+  double bend_rad = 0.0;      // how far the road ahead turns (> 0: to the left); shifts the vanishing point
+  std::optional<DriveLight> light;
+  std::vector<DriveObject> pedestrians;  // people standing at the kerb
+  std::optional<DriveObject> cone;
+};
+
+// Pixel layout of a drive frame; no randomness beyond the spec, so equal specs give equal scenes. The
+// light's housing is drawn larger than its true size (10 px wide 60 m out, 36 px at the stop line), so
+// that a camera-sized crop still shows which lamp is lit; people and cones keep to true perspective,
+// somewhat enlarged, and are kept wholly inside the frame (their boxes too).
+Scene make_drive_scene(const DriveSceneSpec& spec);
 
 ImageRGB8 render_scene(const Scene& scene);
 

@@ -1,0 +1,247 @@
+// navee-demo-drive on the shipped sample drive, through its binary as the demo runs it: frames.csv loads as
+// `navee drive`'s camera stream; a light is in view where `navee nav replay` says the drive reaches a
+// traffic-light stop line (and grows as it nears), people stand by the crosswalks it reaches; the ROIs hold
+// what they label; truth.jsonl has one line per frame that agrees with the CSV; the bytes depend only on the
+// seed.
+
+#include <navee/io/image_decode.hpp>
+#include <navee/runtime/drive_io.hpp>
+
+#include "support/run_command.hpp"
+#include "support/shared_data.hpp"
+#include "support/temp_dir.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace navee {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path repo() { return fs::path(__FILE__).parent_path().parent_path().parent_path(); }
+fs::path sample_map() { return repo() / "data" / "maps" / "autoware_sample_map.osm"; }
+fs::path sample_route() { return repo() / "data" / "nav" / "autoware_sample_route.json"; }
+fs::path sample_drive() { return repo() / "data" / "nav" / "autoware_sample_drive.csv"; }
+
+test::CommandResult run_demo_drive(const std::vector<std::string>& args) {
+  return test::run_program(fs::path(NAVEE_BINARY_DIR) / "bin" / "navee-demo-drive", args);
+}
+
+std::vector<std::string> drive_args(const fs::path& out, const std::string& seed) {
+  return {"--map",   sample_map().string(), "--route", sample_route().string(), "--trajectory", sample_drive().string(),
+          "--out",   out.string(),          "--every", "1.0",                   "--seed",       seed};
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// When the sample drive reaches each event of a kind, as `navee nav replay` reports it (events_passed).
+std::vector<double> times_reaching(const nlohmann::json& timeline, const std::string& kind) {
+  std::vector<double> times;
+  for (const auto& e : timeline.at("events_passed"))
+    if (e.at("kind") == kind) times.push_back(e.at("t").get<double>());
+  return times;
+}
+
+const runtime::TaskRoi* find_roi(const runtime::CameraFrame& f, const std::string& task) {
+  for (const runtime::TaskRoi& r : f.rois)
+    if (r.task == task) return &r;
+  return nullptr;
+}
+
+// The last frame at or before t, no more than `within` seconds before it.
+const runtime::CameraFrame* frame_before(const std::vector<runtime::CameraFrame>& frames, double t, double within) {
+  const runtime::CameraFrame* best = nullptr;
+  for (const runtime::CameraFrame& f : frames)
+    if (f.t_s <= t + 1e-9 && f.t_s >= t - within - 1e-9) best = &f;
+  return best;
+}
+
+// Mean colour of a ring inside lamp k of a housing (three lamps stacked, as the generator draws them).
+std::array<double, 3> lamp_colour(const ImageRGB8& image, const BoundingBox& box, int k) {
+  const double cx = box.x + box.width / 2.0, cy = box.y + box.height * (k + 0.5) / 3.0, r = box.width * 0.34;
+  std::array<double, 3> sum{};
+  int n = 0;
+  for (int y = static_cast<int>(cy - r); y <= static_cast<int>(cy + r); ++y)
+    for (int x = static_cast<int>(cx - r); x <= static_cast<int>(cx + r); ++x) {
+      const double d = std::hypot(x + 0.5 - cx, y + 0.5 - cy);
+      if (d < 0.55 * r || d > 0.85 * r) continue;
+      const uint8_t* p = image.at(x, y);
+      for (int c = 0; c < 3; ++c) sum[static_cast<size_t>(c)] += p[c];
+      ++n;
+    }
+  for (double& s : sum) s /= std::max(n, 1);
+  return sum;
+}
+
+template <typename Match>
+double share_of_pixels(const ImageRGB8& image, const BoundingBox& b, Match match) {
+  int hits = 0, n = 0;
+  for (int y = static_cast<int>(b.y); y < static_cast<int>(b.y + b.height); ++y)
+    for (int x = static_cast<int>(b.x); x < static_cast<int>(b.x + b.width); ++x) {
+      if (x < 0 || y < 0 || x >= image.width || y >= image.height) continue;
+      hits += match(image.at(x, y)) ? 1 : 0;
+      ++n;
+    }
+  return n == 0 ? 0.0 : static_cast<double>(hits) / n;
+}
+
+TEST(DemoDrive, FramesShowTheLightsAndCrosswalksOfTheMap) {
+  test::TempDir dir;
+  auto r = run_demo_drive(drive_args(dir / "drive", "1"));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("with a traffic light"), std::string::npos) << r.out;  // the summary line
+
+  const std::vector<runtime::CameraFrame> frames = runtime::load_frames_csv(dir / "drive" / "frames.csv");
+  ASSERT_GE(frames.size(), 20u);  // 22.4 s of drive, one frame a second
+  const std::vector<std::string> truth = lines_of(test::read_text_file(dir / "drive" / "truth.jsonl"));
+  ASSERT_EQ(truth.size(), frames.size());
+
+  int with_light = 0, with_pedestrian_box = 0;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const runtime::CameraFrame& f = frames[i];
+    SCOPED_TRACE(f.image.string());
+    EXPECT_EQ(f.camera, "front");
+    const nlohmann::json line = nlohmann::json::parse(truth[i]);
+    EXPECT_DOUBLE_EQ(line.at("t").get<double>(), f.t_s);
+    EXPECT_EQ(fs::path(line.at("image").get<std::string>()).filename(), f.image.filename());
+    EXPECT_TRUE(line.contains("event"));
+    const nlohmann::json& labels = line.at("labels");
+    const std::string person = labels.at("pedestrian").get<std::string>();
+
+    const ImageRGB8 image = decode_image_file(f.image);
+    ASSERT_EQ(image.width, 640);
+    ASSERT_EQ(image.height, 360);
+    int lights = 0, people = 0;
+    for (const runtime::TaskRoi& roi : f.rois) {
+      const BoundingBox& b = roi.box;
+      EXPECT_TRUE(b.x >= 0 && b.y >= 0 && b.x + b.width <= 640 && b.y + b.height <= 360) << roi.task;
+      if (roi.task == "pedestrian") {
+        ++people;
+        // A person's dark blue coat, or for "no" the cone's orange.
+        const double share = share_of_pixels(image, b, [&](const uint8_t* p) {
+          return person == "yes" ? std::abs(p[0] - 48) < 10 && std::abs(p[1] - 52) < 10 && std::abs(p[2] - 72) < 10
+                                 : p[0] > 200 && p[1] > 80 && p[1] < 140 && p[2] < 70;
+        });
+        EXPECT_GT(share, 0.1) << "pedestrian " << person;
+        continue;
+      }
+      ASSERT_EQ(roi.task, "traffic_light_state");
+      ++lights;
+      ASSERT_TRUE(labels.contains("traffic_light_state"));
+      const std::string state = labels.at("traffic_light_state").get<std::string>();
+      const std::vector<std::string> order = {"red", "yellow", "green"};
+      ASSERT_NE(std::find(order.begin(), order.end(), state), order.end()) << state;
+      const uint8_t* corner = image.at(static_cast<int>(b.x) + 1, static_cast<int>(b.y) + 1);
+      EXPECT_LT(std::max({corner[0], corner[1], corner[2]}), 70) << "the housing is dark";
+      if (b.width < 16) continue;  // far lights: too few pixels in a lamp's ring to measure
+      for (int k = 0; k < 3; ++k) {
+        const std::array<double, 3> c = lamp_colour(image, b, k);
+        const double brightest = std::max({c[0], c[1], c[2]});
+        if (state == order[static_cast<size_t>(k)]) {
+          EXPECT_GT(brightest, 180) << state << " lamp should be lit";
+        } else {
+          EXPECT_LT(brightest, 110) << "lamp " << k << " should be dark under " << state;
+        }
+      }
+    }
+    EXPECT_LE(lights, 1);
+    EXPECT_EQ(labels.contains("traffic_light_state"), lights == 1);
+    if (person == "yes") {
+      EXPECT_GE(people, 1);
+    }
+    with_light += lights;
+    with_pedestrian_box += people;
+  }
+  EXPECT_GT(with_light, 0);
+  EXPECT_GT(with_pedestrian_box, 0);
+
+  // Where the drive reaches the two signalised stop lines and the crosswalks, by the map.
+  r = test::run_navee({"nav", "replay", "--map", sample_map().string(), "--trajectory", sample_drive().string(),
+                       "--route", sample_route().string(), "--out", (dir / "replay").string()},
+                      test::Stderr::Drop);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json timeline = nlohmann::json::parse(test::read_text_file(dir / "replay" / "timeline.json"));
+  const std::vector<double> stop_lines = times_reaching(timeline, "traffic_light");
+  ASSERT_EQ(stop_lines.size(), 2u);
+  for (const double t : stop_lines) {
+    SCOPED_TRACE("stop line reached at t=" + std::to_string(t));
+    const runtime::CameraFrame* near = frame_before(frames, t, 1.0);
+    ASSERT_NE(near, nullptr);
+    const runtime::TaskRoi* light = find_roi(*near, "traffic_light_state");
+    ASSERT_NE(light, nullptr) << near->image;
+    EXPECT_GE(light->box.width, 30) << "near: a large housing";
+    // Seconds earlier, farther off, the same light looks smaller.
+    const runtime::CameraFrame* earlier = frame_before(frames, t - 3.0, 1.0);
+    ASSERT_NE(earlier, nullptr);
+    const runtime::TaskRoi* far = find_roi(*earlier, "traffic_light_state");
+    ASSERT_NE(far, nullptr) << earlier->image;
+    EXPECT_LT(far->box.width, light->box.width);
+  }
+  const std::vector<double> crosswalks = times_reaching(timeline, "crosswalk");
+  ASSERT_FALSE(crosswalks.empty());
+  for (const double t : crosswalks) {
+    const runtime::CameraFrame* near = frame_before(frames, t, 1.0);
+    ASSERT_NE(near, nullptr) << t;
+    EXPECT_NE(find_roi(*near, "pedestrian"), nullptr) << near->image << ": crosswalk reached at t=" << t;
+    const size_t i = static_cast<size_t>(near - frames.data());
+    EXPECT_EQ(nlohmann::json::parse(truth[i]).at("labels").at("pedestrian"), "yes") << near->image;
+  }
+}
+
+TEST(DemoDrive, SameSeedSameBytes) {
+  test::TempDir dir;
+  for (const char* name : {"a", "b"}) {
+    const auto r = run_demo_drive(drive_args(dir / name, "7"));
+    ASSERT_EQ(r.exit_code, 0) << r.out;
+  }
+  const std::string csv = test::read_text_file(dir / "a" / "frames.csv");
+  ASSERT_FALSE(csv.empty());
+  EXPECT_EQ(csv, test::read_text_file(dir / "b" / "frames.csv"));
+  EXPECT_EQ(test::read_text_file(dir / "a" / "truth.jsonl"), test::read_text_file(dir / "b" / "truth.jsonl"));
+  int images = 0;
+  for (const auto& entry : fs::directory_iterator(dir / "a" / "frames")) {
+    const fs::path other = dir / "b" / "frames" / entry.path().filename().string();
+    EXPECT_EQ(test::read_text_file(entry.path()), test::read_text_file(other)) << entry.path().filename();
+    ++images;
+  }
+  EXPECT_EQ(images, static_cast<int>(lines_of(csv).size()) - 1);  // one PNG per row under the header
+}
+
+TEST(DemoDrive, BadArgumentsAreRefused) {
+  test::TempDir dir;
+  std::vector<std::string> args = drive_args(dir / "x", "1");
+  args[9] = "0";  // --every 0
+  auto r = run_demo_drive(args);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("--every"), std::string::npos) << r.out;
+  EXPECT_NE(run_demo_drive({"--map", sample_map().string(), "--out", (dir / "y").string()}).exit_code, 0);  // no drive
+  // A route that is not in the map: the error names it.
+  const fs::path route = dir / "route.json";
+  {
+    std::ofstream(route) << R"({"lanelets": [999999999]})";
+  }
+  args = drive_args(dir / "z", "1");
+  args[3] = route.string();
+  r = run_demo_drive(args);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("999999999"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace navee
