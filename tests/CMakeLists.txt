@@ -27,6 +27,7 @@ function(navee_test_area area)
   add_executable(${target} ${srcs})
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${target} PRIVATE NAVEE_SHARED_DIR_DEFAULT="${NAVEE_SHARED_DIR}"
+                                               NAVEE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                NAVEE_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   navee_warnings(${target})

@@ -34,9 +34,12 @@ NavigationSnapshot NavEeRuntime::on_pose(double t_s, double x, double y, double 
 
 void NavEeRuntime::preswitch(const NavigationSnapshot& s) {
   if (!options_.preswitch) return;
-  // The current context's blocks (at start-up nothing has run yet) and the announced next one's.
+  // The current context's blocks (at start-up nothing has run yet), the announced next one's, and the
+  // default context's: the lookahead announces only triggered contexts, and the default (open road) is
+  // where every one of them ends.
   int depth = planner_.plan_fresh(s.context).deepest_exit();
   if (s.next_context) depth = std::max(depth, planner_.plan_fresh(*s.next_context).deepest_exit());
+  depth = std::max(depth, planner_.plan_fresh(navigation_.default_context()).deepest_exit());
   scheduled_since_frame_ += prefetcher_.request(depth);
 }
 

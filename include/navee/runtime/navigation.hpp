@@ -41,6 +41,7 @@ class NavigationTracker {
   NavigationSnapshot snapshot() const;
   NavigationFreshness freshness(double t_s) const;
   std::vector<nav::ContextChange> timeline() const;  // every context change so far, over all routes
+  const std::string& default_context() const { return rules_.default_context; }
 
  private:
   const nav::LaneletMap& map_;
