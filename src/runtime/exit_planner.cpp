@@ -101,15 +101,17 @@ ExitPlan ExitPlanner::plan(const std::string& context, const NavigationFreshness
           how = fmt::format("exit {} of {}", exit, action.table.filename().string());
         }
       }
+      // Never shallower than the normal exit: a conservative table only ever adds depth.
+      if (t.exit_layer > exit) how = fmt::format("kept exit {} (deeper than {})", t.exit_layer, how);
       t.exit_layer = std::max(t.exit_layer, exit);
       append_fallback(t, name, fmt::format("{}: {}", reason, how));
     }
   };
-  if (!f.pose_age_s || *f.pose_age_s > config_.pose_max_age_s)
+  if (!f.pose_age_s || !(*f.pose_age_s <= config_.pose_max_age_s))
     apply_stale(fallback::kStalePose, config_.stale_pose, conservative_pose_,
                 f.pose_age_s ? fmt::format("newest pose is {:.2f} s old (limit {:.2f} s)", *f.pose_age_s, config_.pose_max_age_s)
                              : std::string("no pose received yet"));
-  if (!f.route_age_s || (config_.route_max_age_s > 0 && *f.route_age_s > config_.route_max_age_s))
+  if (!f.route_age_s || (config_.route_max_age_s > 0 && !(*f.route_age_s <= config_.route_max_age_s)))
     apply_stale(fallback::kStaleRoute, config_.stale_route, conservative_route_,
                 f.route_age_s ? fmt::format("route is {:.1f} s old (limit {:.1f} s)", *f.route_age_s, config_.route_max_age_s)
                               : std::string("no route received yet"));

@@ -9,7 +9,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -41,7 +43,8 @@ class FallbackReader {
 
   int count(const YAML::Node& node, const std::string& key, int min) const {
     const double v = number(node, key);
-    if (v != static_cast<double>(static_cast<int>(v)) || v < min)
+    // The range check first: converting a double past INT_MAX to int is undefined behaviour.
+    if (v > static_cast<double>(std::numeric_limits<int>::max()) || v != std::floor(v) || v < min)
       yaml::fail_at(source_, node, key, fmt::format("expected a whole number >= {}, got {}", min, yaml::scalar_text(node)));
     return static_cast<int>(v);
   }
@@ -144,7 +147,14 @@ FallbackConfig parse_fallback_config(std::string_view yaml_text, const std::stri
   if (const auto n = root["stale_route"]) c.stale_route = r.stale(n, "stale_route", c.route_max_age_s);
   if (const auto n = root["missing_context"]) {
     r.keys(n, "missing_context", {"contexts", "tasks"});
-    if (n["contexts"]) c.context_default_tasks = load_context_tasks(r.path(n["contexts"], "missing_context.contexts"));
+    if (const auto file = n["contexts"]) {
+      const std::filesystem::path p = r.path(file, "missing_context.contexts");
+      // A missing map is this file's error (the line that names it); errors inside the map name the map.
+      if (!std::filesystem::is_regular_file(p))
+        yaml::fail_at(source_name, file, "missing_context.contexts",
+                      fmt::format("cannot open {} (the scene context -> tasks map)", p.string()));
+      c.context_default_tasks = load_context_tasks(p);
+    }
     if (n["tasks"]) c.default_tasks = r.ids(n["tasks"], "missing_context.tasks");
   }
   if (const auto n = root["confidence"]) {
