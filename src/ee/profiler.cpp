@@ -1,6 +1,7 @@
 #include <navee/core/error.hpp>
 #include <navee/core/progress.hpp>
 #include <navee/ee/crop.hpp>
+#include <navee/ee/token_scores.hpp>
 #include <navee/ee/model_identity.hpp>
 #include <navee/ee/profiler.hpp>
 #include <navee/io/file_hash.hpp>
@@ -22,18 +23,6 @@
 namespace navee {
 
 namespace {
-
-// log-softmax of one vocabulary row, at one token.
-float log_prob(std::span<const float> logits, int32_t token) {
-  const float m = *std::max_element(logits.begin(), logits.end());
-  double s = 0;
-  for (float v : logits) s += std::exp(static_cast<double>(v - m));
-  return static_cast<float>(static_cast<double>(logits[static_cast<size_t>(token)] - m) - std::log(s));
-}
-
-int32_t argmax_token(std::span<const float> logits) {
-  return static_cast<int32_t>(std::max_element(logits.begin(), logits.end()) - logits.begin());
-}
 
 // What the prefix cache is keyed on: the image file, the pixels the task looks at, and every prompt
 // position before the question's final text chunk.
@@ -162,10 +151,10 @@ struct Profiler::Impl {
       std::vector<float> scores(static_cast<size_t>(L) * nf, 0.0f);
       for (size_t form = 0; form < nf; ++form) {
         const auto& toks = f.tokens[form];
-        for (int l = 0; l < L; ++l) scores[static_cast<size_t>(l) * nf + form] = log_prob(row(first, l), toks[0]);
+        for (int l = 0; l < L; ++l) scores[static_cast<size_t>(l) * nf + form] = token_log_prob(row(first, l), toks[0]);
         for (size_t j = 1; j < toks.size(); ++j) {
           const auto lens = session->eval_tokens_all_layers(std::span<const int32_t>(&toks[j - 1], 1));
-          for (int l = 0; l < L; ++l) scores[static_cast<size_t>(l) * nf + form] += log_prob(row(lens, l), toks[j]);
+          for (int l = 0; l < L; ++l) scores[static_cast<size_t>(l) * nf + form] += token_log_prob(row(lens, l), toks[j]);
         }
         session->truncate(answer_pos);
       }

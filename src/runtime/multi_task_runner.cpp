@@ -7,6 +7,7 @@
 
 #include <navee/core/error.hpp>
 #include <navee/ee/crop.hpp>
+#include <navee/ee/token_scores.hpp>
 #include <navee/model/multimodal.hpp>
 #include <navee/runtime/multi_task.hpp>
 
@@ -23,17 +24,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-
-float log_prob(std::span<const float> logits, int32_t token) {
-  const float m = *std::max_element(logits.begin(), logits.end());
-  double s = 0;
-  for (float v : logits) s += std::exp(static_cast<double>(v - m));
-  return static_cast<float>(static_cast<double>(logits[static_cast<size_t>(token)] - m) - std::log(s));
-}
-
-int32_t argmax_token(std::span<const float> logits) {
-  return static_cast<int32_t>(std::max_element(logits.begin(), logits.end()) - logits.begin());
-}
 
 // A segment of positions with the residual after the last block it was run through.
 struct Segment {
@@ -140,7 +130,7 @@ struct MultiTaskRunner::Impl {
         std::vector<float> scores(f.tokens.size(), 0.0f);
         for (size_t form = 0; form < f.tokens.size(); ++form) {
           const auto& toks = f.tokens[form];
-          scores[form] = log_prob(first, toks[0]);
+          scores[form] = token_log_prob(first, toks[0]);
           if (toks.size() > 1) {
             EvalRequest r;
             r.exit_layer = q.depth;
@@ -148,7 +138,7 @@ struct MultiTaskRunner::Impl {
             const auto rows = session->eval_tokens(std::span<const int32_t>(toks.data(), toks.size() - 1), r);
             const auto V = static_cast<size_t>(model->n_vocab());
             for (size_t j = 1; j < toks.size(); ++j)
-              scores[form] += log_prob(std::span<const float>(rows).subspan((j - 1) * V, V), toks[j]);
+              scores[form] += token_log_prob(std::span<const float>(rows).subspan((j - 1) * V, V), toks[j]);
             session->truncate(answer_pos);
           }
         }

@@ -2,17 +2,15 @@
 // cache, loading the model and running a session that exits at K must leave the pages of blocks K and
 // deeper out of memory (mincore reports the file's page-cache residency).
 
+#include "support/page_cache.hpp"
 #include "support/temp_dir.hpp"
 
+#include <navee/core/mapped_file.hpp>
 #include <navee/gguf/reader.hpp>
 #include <navee/model/decoder_session.hpp>
 #include <navee/model/random_llama.hpp>
 
 #include <gtest/gtest.h>
-
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -21,27 +19,6 @@
 
 namespace navee {
 namespace {
-
-bool evict_from_page_cache(const std::filesystem::path& p) {
-  const int fd = ::open(p.c_str(), O_RDONLY);
-  if (fd < 0) return false;
-  ::fdatasync(fd);
-  const bool ok = ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED) == 0;
-  ::close(fd);
-  return ok;
-}
-
-// Fraction of the pages spanned by `bytes` that are resident.
-double resident_fraction(std::span<const std::byte> bytes) {
-  const auto page = static_cast<uintptr_t>(::sysconf(_SC_PAGESIZE));
-  const auto begin = reinterpret_cast<uintptr_t>(bytes.data()) & ~(page - 1);
-  const auto end = (reinterpret_cast<uintptr_t>(bytes.data()) + bytes.size() + page - 1) & ~(page - 1);
-  std::vector<unsigned char> vec((end - begin) / page);
-  if (::mincore(reinterpret_cast<void*>(begin), end - begin, vec.data()) != 0) return -1;
-  size_t n = 0;
-  for (unsigned char v : vec) n += v & 1;
-  return static_cast<double>(n) / static_cast<double>(vec.size());
-}
 
 double block_residency(const gguf::Reader& f, int block) {
   double sum = 0;
@@ -67,7 +44,7 @@ TEST(LazyPaging, BlocksBeyondTheExitAreNeverRead) {
   spec.n_layer = 6;
   spec.n_vocab = 256;
   write_random_llama(path, spec);
-  ASSERT_TRUE(evict_from_page_cache(path));
+  ASSERT_TRUE(test::evict_from_page_cache(path));
 
   auto file = gguf::Reader::open(path);
   if (block_residency(*file, 5) > 0.5)

@@ -1,6 +1,7 @@
 // Pre-switching pages in exactly the blocks it should: after the file is dropped from the page cache,
 // asking for depth D reads blocks [known, D) and nothing deeper (mincore reports residency).
 
+#include "support/page_cache.hpp"
 #include "support/temp_dir.hpp"
 
 #include <navee/model/random_llama.hpp>
@@ -8,20 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <unistd.h>
-
 namespace navee::runtime {
 namespace {
-
-bool evict_from_page_cache(const std::filesystem::path& p) {
-  const int fd = ::open(p.c_str(), O_RDONLY);
-  if (fd < 0) return false;
-  ::fdatasync(fd);
-  const bool ok = ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED) == 0;
-  ::close(fd);
-  return ok;
-}
 
 TEST(BlockPrefetch, PagesInOnlyTheMissingBlocksUpToTheRequestedDepth) {
   // On disk (not tmpfs), so the page cache can be dropped; blocks of ~12 MiB dwarf kernel read-around.
@@ -36,7 +25,7 @@ TEST(BlockPrefetch, PagesInOnlyTheMissingBlocksUpToTheRequestedDepth) {
   spec.n_layer = 6;
   spec.n_vocab = 256;
   write_random_llama(path, spec);
-  ASSERT_TRUE(evict_from_page_cache(path));
+  ASSERT_TRUE(test::evict_from_page_cache(path));
   auto model = LlamaModel::load(path);
   if (BlockPrefetcher::block_residency(*model, 5) > 0.5)
     GTEST_SKIP() << "this filesystem keeps " << path << " cached after POSIX_FADV_DONTNEED; residency cannot be observed";
