@@ -107,22 +107,17 @@ void run_drive(const DriveArgs& a) {
   runtime::DriveOptions o;
   o.realtime = a.realtime;
   o.deadline_ms = a.deadline_ms;
-  o.full_depth_baseline = !a.no_baseline;
-  Progress progress("drive", static_cast<int64_t>(frames.size()), "frames");
-  o.progress = &progress;
-  std::optional<Progress> baseline;
+  o.full_depth_baseline = false;  // measured below, with its own progress line
   runtime::DriveOutput out;
   {
-    out = [&] {
-      if (o.full_depth_baseline) {
-        baseline.emplace("full-depth baseline", static_cast<int64_t>(frames.size()), "frames");
-        o.baseline_progress = &*baseline;
-      }
-      return runtime::replay_drive(rt, input, o);
-    }();
+    Progress progress("drive", static_cast<int64_t>(frames.size()), "frames");
+    o.progress = &progress;
+    out = runtime::replay_drive(rt, input, o);
   }
-  progress.finish();
-  if (baseline) baseline->finish();
+  if (!a.no_baseline) {
+    Progress progress("full-depth baseline", static_cast<int64_t>(frames.size()), "frames");
+    runtime::measure_full_depth(rt, input, out.frames, &progress);
+  }
 
   const std::filesystem::path dir = a.out;
   std::error_code ec;
@@ -138,8 +133,7 @@ void run_drive(const DriveArgs& a) {
   for (const auto& r : out.frames) {
     if (r.dropped || r.context == last) continue;
     last = r.context;
-    std::printf("  t = %6.2f s  %-20s %s%s\n", r.t_s, r.context.c_str(), plan_text(r).c_str(),
-                r.prefetched_for_next ? "" : "");
+    std::printf("  t = %6.2f s  %-20s %s\n", r.t_s, r.context.c_str(), plan_text(r).c_str());
   }
   const runtime::DriveSummary summary = runtime::summarize_drive(out.frames, rt.n_layers());
   std::printf("\n%s", runtime::drive_summary_text(summary).c_str());

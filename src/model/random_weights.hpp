@@ -33,7 +33,7 @@ struct Rng {
   float symmetric() { return static_cast<float>(static_cast<double>(next() >> 11) * 0x1.0p-52 - 1.0); }
 };
 
-uint64_t tensor_seed(uint64_t seed, const std::string& name) {
+inline uint64_t tensor_seed(uint64_t seed, const std::string& name) {
   uint64_t h = seed ^ 0xcbf29ce484222325ull;
   for (char c : name) h = (h ^ static_cast<uint8_t>(c)) * 0x100000001b3ull;
   return h;

@@ -36,6 +36,7 @@ std::vector<FrameResult> reproducible(NavEeRuntime& rt, const DriveInput& in, co
   size_t next_pose = 0;
   for (const CameraFrame& f : in.frames) {
     while (next_pose < in.poses.size() && in.poses[next_pose].t_s <= f.t_s) feed(rt, in.poses[next_pose++]);
+    rt.prepare();  // the idle time before the frame, as a live node has it between camera frames
     out.push_back(rt.process(f));
     mark_late(out.back(), deadline_ms);
     if (o.progress != nullptr) o.progress->advance();
@@ -83,7 +84,10 @@ std::vector<FrameResult> realtime(NavEeRuntime& rt, const DriveInput& in, const 
     queue.close();
   });
   try {
-    while (auto a = queue.pop()) {
+    for (;;) {
+      if (queue.size() == 0) rt.prepare();  // idle: nothing waiting
+      auto a = queue.pop();
+      if (!a) break;
       const double waited = std::chrono::duration<double, std::milli>(Clock::now() - a->at).count();
       if (deadline_ms > 0 && waited > deadline_ms && rt.planner().config().drop_if_started_late) {
         record(dropped_frame(a->frame, rt.navigation().snapshot().context,
@@ -120,24 +124,26 @@ DriveOutput replay_drive(NavEeRuntime& rt, const DriveInput& in, const DriveOpti
   DriveOutput out;
   out.frames = o.realtime ? realtime(rt, in, o, deadline_ms, out.max_queue) : reproducible(rt, in, o, deadline_ms);
   out.timeline = rt.navigation().timeline();
-  if (o.full_depth_baseline) {
-    std::vector<const CameraFrame*> by_index(in.frames.size());
-    for (const CameraFrame& f : in.frames)
-      if (f.index >= 0 && static_cast<size_t>(f.index) < by_index.size()) by_index[static_cast<size_t>(f.index)] = &f;
-    for (FrameResult& r : out.frames) {
-      if (r.dropped || r.index < 0 || static_cast<size_t>(r.index) >= by_index.size() || !by_index[static_cast<size_t>(r.index)])
-        continue;
-      const FrameResult full = rt.process_full_depth(*by_index[static_cast<size_t>(r.index)], r);
-      r.full_depth_total_ms = full.latency.total_ms;
-      std::map<std::string, int> seen;
-      for (const TaskResult& t : full.tasks) {
-        const int k = seen[t.task]++;
-        r.full_depth_labels[k == 0 ? t.task : fmt::format("{}#{}", t.task, k)] = t.label;
-      }
-      if (o.baseline_progress != nullptr) o.baseline_progress->advance();
-    }
-  }
+  if (o.full_depth_baseline) measure_full_depth(rt, in, out.frames, o.baseline_progress);
   return out;
+}
+
+void measure_full_depth(NavEeRuntime& rt, const DriveInput& in, std::vector<FrameResult>& frames, Progress* progress) {
+  std::vector<const CameraFrame*> by_index(in.frames.size());
+  for (const CameraFrame& f : in.frames)
+    if (f.index >= 0 && static_cast<size_t>(f.index) < by_index.size()) by_index[static_cast<size_t>(f.index)] = &f;
+  for (FrameResult& r : frames) {
+    if (r.dropped || r.index < 0 || static_cast<size_t>(r.index) >= by_index.size() || !by_index[static_cast<size_t>(r.index)])
+      continue;
+    const FrameResult full = rt.process_full_depth(*by_index[static_cast<size_t>(r.index)], r);
+    r.full_depth_total_ms = full.latency.total_ms;
+    std::map<std::string, int> seen;
+    for (const TaskResult& t : full.tasks) {
+      const int k = seen[t.task]++;
+      r.full_depth_labels[k == 0 ? t.task : fmt::format("{}#{}", t.task, k)] = t.label;
+    }
+    if (progress != nullptr) progress->advance();
+  }
 }
 
 }  // namespace navee::runtime

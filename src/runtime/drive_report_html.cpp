@@ -2,6 +2,7 @@
 // fetched), so that a drive can be looked at, mailed and archived next to its frames.jsonl. The charts
 // share the drive's clock: the context bands tell which exits the other charts should show.
 
+#include <navee/core/html.hpp>
 #include <navee/core/svg_chart.hpp>
 #include <navee/nav/map_svg.hpp>
 #include <navee/runtime/drive_report.hpp>
@@ -21,29 +22,19 @@ constexpr const char* kFallbackRed = "#e00000";
 constexpr const char* kLateOrange = "#e67e22";
 constexpr const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22"};
 
-constexpr const char* kStyle = R"(
-body { font-family: sans-serif; margin: 24px auto; max-width: 1100px; color: #222; line-height: 1.4; }
-h1 { margin-bottom: 4px; }
-h2 { border-bottom: 1px solid #ccc; padding-bottom: 4px; margin-top: 36px; }
-code { background: #f3f3f3; padding: 1px 4px; border-radius: 3px; word-break: break-all; }
-table { border-collapse: collapse; margin: 12px 0; }
-th, td { border: 1px solid #ccc; padding: 4px 10px; text-align: left; vertical-align: top; }
-th { background: #f0f0f0; }
-td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
-table.kv th { width: 170px; }
+using html::esc;
+using html::kv_row;
+using html::td;
+using html::td_num;
+using html::th;
+
+// The report's own table rules, on top of the style both HTML reports share.
+constexpr const char* kTableStyle = R"(table.kv th { width: 170px; }
 tr.all td { font-weight: bold; background: #fafafa; }
 tr.dropped td { color: #888; }
 tr.fallback td.fb { color: #b00000; }
-figure { margin: 16px 0; }
-figcaption { color: #555; font-size: 13px; }
-svg { max-width: 100%; height: auto; }
-.muted { color: #666; }
 )";
 
-std::string esc(std::string_view s) { return xml_escape(s); }
-std::string td(std::string_view text) { return "<td>" + esc(text) + "</td>"; }
-std::string td_num(std::string_view text) { return "<td class=\"num\">" + esc(text) + "</td>"; }
-std::string th(std::string_view text) { return "<th>" + esc(text) + "</th>"; }
 std::string context_name(const std::string& c) { return c.empty() ? "(none)" : c; }
 
 // The colour of a context in every chart: the map's colours when there are rules, else a palette in order
@@ -82,21 +73,12 @@ std::string fallbacks_of(const FrameResult& f) {
   return out;
 }
 
-// 1, 2 or 5 times a power of ten giving about `target` ticks over the span.
-double nice_step(double span, int target) {
-  if (!(span > 0)) return 1;
-  const double raw = span / target;
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  const double r = raw / mag;
-  return (r < 1.5 ? 1 : r < 3.5 ? 2 : r < 7.5 ? 5 : 10) * mag;
-}
-
 std::string header_section(const DriveReportInput& in) {
   std::string h = "<header>\n<h1>" + esc(in.title.empty() ? "navee drive" : in.title) + "</h1>\n";
   h += "<table class=\"kv\">\n";
-  for (const auto& [what, path] : in.sources) h += "<tr>" + th(what) + "<td><code>" + esc(path) + "</code></td></tr>\n";
-  h += fmt::format("<tr>{}<td>{}</td></tr>\n", th("frames"), in.frames.size());
-  h += fmt::format("<tr>{}<td>{}</td></tr>\n", th("decoder layers L"), in.n_layers);
+  for (const auto& [what, path] : in.sources) h += kv_row(what, "<code>" + esc(path) + "</code>");
+  h += kv_row("frames", fmt::format("{}", in.frames.size()));
+  h += kv_row("decoder layers L", fmt::format("{}", in.n_layers));
   return h + "</table>\n</header>\n";
 }
 
@@ -210,7 +192,7 @@ std::string context_bands_svg(std::span<const FrameResult> frames, const Context
   svg += "</g>\n";
 
   // Time axis.
-  const double step = nice_step(t1 - t0, 10);
+  const double step = nice_tick_step(t1 - t0, 10);
   svg += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"#444\"/>\n", left, axis_y,
                      left + pw, axis_y);
   for (double v = std::ceil(t0 / step) * step; v <= t1 + step * 1e-9; v += step) {
@@ -382,7 +364,8 @@ std::string drive_report_html(const DriveReportInput& in) {
   const DriveSummary summary = summarize_drive(in.frames, in.n_layers);
   const ContextColours colour(in.rules, in.frames);
   std::string h = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
-  h += "<title>" + esc(in.title.empty() ? "navee drive" : in.title) + "</title>\n<style>" + kStyle + "</style>\n</head>\n<body>\n";
+  h += "<title>" + esc(in.title.empty() ? "navee drive" : in.title) + "</title>\n<style>" +
+       html::report_style(1100, kTableStyle) + "</style>\n</head>\n<body>\n";
   h += header_section(in);
   h += summary_section(summary);
   h += contexts_section(in, colour);

@@ -309,6 +309,15 @@ MultiTaskOutput MultiTaskRunner::run(const ImageRGB8& frame, std::span<const Tas
   return out;
 }
 
+double MultiTaskRunner::prepare_system_text(int depth) {
+  Impl& m = *impl_;
+  if (m.tasks.empty()) return 0;
+  depth = std::clamp(depth, 1, m.model->n_layer());
+  const auto& system = m.prep(m.tasks.front().id).system;
+  if (m.system_valid && m.system_tokens == system && m.system.depth >= depth && m.session->n_past() >= m.system.n) return 0;
+  return m.ensure_system(system, depth);
+}
+
 MultiTaskOutput MultiTaskRunner::run_separately(const ImageRGB8& frame, std::span<const TaskRequest> requests) {
   Impl& m = *impl_;
   MultiTaskOutput out;

@@ -41,6 +41,14 @@ void NavEeRuntime::preswitch(const NavigationSnapshot& s) {
   if (s.next_context) depth = std::max(depth, planner_.plan_fresh(*s.next_context).deepest_exit());
   depth = std::max(depth, planner_.plan_fresh(navigation_.default_context()).deepest_exit());
   scheduled_since_frame_ += prefetcher_.request(depth);
+  int seen = announced_depth_.load();
+  while (depth > seen && !announced_depth_.compare_exchange_weak(seen, depth)) {
+  }
+}
+
+double NavEeRuntime::prepare() {
+  const int depth = announced_depth_.load();
+  return depth > 0 ? runner_->prepare_system_text(depth) : 0.0;
 }
 
 std::vector<TaskRequest> NavEeRuntime::requests_for(const ExitPlan& plan, const CameraFrame& frame,

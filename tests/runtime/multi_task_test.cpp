@@ -206,3 +206,20 @@ TEST_F(MultiTask, BadRequestsAreNamedErrors) {
 
 }  // namespace
 }  // namespace navee::runtime
+
+namespace navee::runtime {
+namespace {
+
+TEST_F(MultiTask, SystemTextPreparedAheadIsUsedAndChangesNothing) {
+  auto r = runner();
+  r->run(tile_, std::vector<TaskRequest>{{"pedestrian", 1, std::nullopt, "", ""}});
+  EXPECT_GT(r->prepare_system_text(8), 0.0);   // deepened from 1 to 8 between frames
+  EXPECT_EQ(r->prepare_system_text(8), 0.0);   // already that deep
+  EXPECT_EQ(r->prepare_system_text(3), 0.0);
+  EXPECT_EQ(r->touched_depth(), 8);
+  const auto req = requests();
+  expect_same(r->run(road_, req), r->run_separately(road_, req), "after preparing the system text");
+}
+
+}  // namespace
+}  // namespace navee::runtime

@@ -32,8 +32,8 @@ struct DriveOptions {
   bool realtime = false;
   double deadline_ms = 0;      // 0: the fallbacks' deadline.deadline_ms
   bool full_depth_baseline = true;
-  Progress* progress = nullptr;          // advanced per frame (and per baseline frame)
-  Progress* baseline_progress = nullptr;
+  Progress* progress = nullptr;          // advanced per frame
+  Progress* baseline_progress = nullptr; // advanced per baseline frame
 };
 
 struct DriveOutput {
@@ -43,5 +43,10 @@ struct DriveOutput {
 };
 
 DriveOutput replay_drive(NavEeRuntime& runtime, const DriveInput& input, const DriveOptions& options);
+
+// The baseline pass alone: every processed frame of `frames` again, same tasks and ROIs, at full depth;
+// fills full_depth_total_ms and full_depth_labels (task, then task#1, task#2 for a task's later ROIs).
+void measure_full_depth(NavEeRuntime& runtime, const DriveInput& input, std::vector<FrameResult>& frames,
+                        Progress* progress = nullptr);
 
 }  // namespace navee::runtime

@@ -67,6 +67,10 @@ class MultiTaskRunner {
   MultiTaskRunner& operator=(const MultiTaskRunner&) = delete;
 
   MultiTaskOutput run(const ImageRGB8& frame, std::span<const TaskRequest> requests);
+  // Between frames: puts the kept system text (the same for every frame) in the cache at least `depth`
+  // blocks deep, so that the first frame after a switch to a deeper exit does not run it. Returns the
+  // milliseconds spent (0 when it already was that deep).
+  double prepare_system_text(int depth);
   // The reference: each request alone from an empty cache (system text, its view, its question, all at
   // its exit), nothing shared, no escalation. Leaves the shared cache empty.
   MultiTaskOutput run_separately(const ImageRGB8& frame, std::span<const TaskRequest> requests);

@@ -32,6 +32,9 @@ class NavEeRuntime {
   void on_route(std::vector<nav::Id> lanelets, double t_s);
   NavigationSnapshot on_pose(double t_s, double x, double y, double yaw, std::optional<double> speed_mps = std::nullopt);
 
+  // Between frames (call it when idle, from the thread that calls process): the pre-switch work that needs
+  // the session — the kept system text deepened to the deepest exit announced so far. Returns the ms spent.
+  double prepare();
   // Decodes the frame's image, plans from the navigation state at the frame's time, runs the tasks.
   FrameResult process(const CameraFrame& frame);
   // The same frame with a given plan (no navigation): the full-depth baseline and tests use it.
@@ -60,6 +63,7 @@ class NavEeRuntime {
   RuntimeOptions options_;
   BlockPrefetcher prefetcher_;
   std::atomic<int> scheduled_since_frame_{0};
+  std::atomic<int> announced_depth_{0};  // the deepest exit pre-switching has asked for
 };
 
 }  // namespace navee::runtime
