@@ -13,15 +13,6 @@ namespace {
 constexpr const char* kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
                                     "#7f7f7f", "#bcbd22", "#17becf"};
 
-// "Nice" tick step (1, 2 or 5 times a power of ten) giving about `target` ticks over the span.
-double nice_step(double span, int target) {
-  if (!(span > 0)) return 1;
-  const double raw = span / target;
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  const double r = raw / mag;
-  return (r < 1.5 ? 1 : r < 3.5 ? 2 : r < 7.5 ? 5 : 10) * mag;
-}
-
 std::string tick_label(double v, double step) {
   if (step >= 1 && std::fabs(v - std::round(v)) < 1e-9) return fmt::format("{}", static_cast<long long>(std::round(v)));
   const int decimals = std::clamp(static_cast<int>(std::ceil(-std::log10(step))), 0, 6);
@@ -29,6 +20,14 @@ std::string tick_label(double v, double step) {
 }
 
 }  // namespace
+
+double nice_tick_step(double span, int target) {
+  if (!(span > 0)) return 1;
+  const double raw = span / target;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double r = raw / mag;
+  return (r < 1.5 ? 1 : r < 3.5 ? 2 : r < 7.5 ? 5 : 10) * mag;
+}
 
 std::string xml_escape(std::string_view s) {
   std::string out;
@@ -79,7 +78,7 @@ std::string svg_line_chart(const ChartSpec& spec, const std::vector<ChartSeries>
 
   // Grid and ticks. A fitted range ends on a tick, so that the highest point does not sit on the frame
   // above the last labelled value.
-  const double ys = nice_step(y1 - y0, 6);
+  const double ys = nice_tick_step(y1 - y0, 6);
   if (!spec.y_max) y1 = std::ceil(y1 / ys - 1e-9) * ys;
   if (!spec.y_min && y0 < 0) y0 = std::floor(y0 / ys + 1e-9) * ys;
   for (double v = std::ceil(y0 / ys) * ys; v <= y1 + ys * 1e-9; v += ys) {
@@ -88,7 +87,7 @@ std::string svg_line_chart(const ChartSpec& spec, const std::vector<ChartSeries>
     svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"end\">{}{}</text>\n", left - 6, py(v) + 4,
                        tick_label(v, ys), xml_escape(spec.y_unit));
   }
-  double xs = nice_step(x1 - x0, 8);
+  double xs = nice_tick_step(x1 - x0, 8);
   if (spec.integer_x) xs = std::max(1.0, std::round(xs));
   for (double v = std::ceil(x0 / xs) * xs; v <= x1 + xs * 1e-9; v += xs) {
     svg += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"#e5e5e5\"/>\n", px(v),

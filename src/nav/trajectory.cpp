@@ -1,96 +1,55 @@
 // Trajectory CSV (t,x,y,yaw[,speed]) with per-line errors, and speeds derived from positions.
 
+#include <navee/core/csv_lines.hpp>
 #include <navee/core/error.hpp>
 #include <navee/nav/trajectory.hpp>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
 namespace navee::nav {
-namespace {
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
-
-std::vector<std::string_view> split_commas(std::string_view line) {
-  std::vector<std::string_view> out;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = line.find(',', start);
-    out.push_back(trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
-
-}  // namespace
 
 std::vector<TrajectoryPoint> parse_trajectory_csv(std::string_view text, const std::string& source_name) {
   std::vector<TrajectoryPoint> points;
   size_t columns = 0;  // 0 until the header has been read
-  size_t line_no = 0;
-  size_t pos = 0;
-  while (pos <= text.size()) {
-    const size_t end = std::min(text.find('\n', pos), text.size());
-    const std::string_view line = trim(text.substr(pos, end - pos));
-    pos = end + 1;
-    ++line_no;
-    if (line.empty() || line.front() == '#') {
-      if (end == text.size()) break;
-      continue;
-    }
-    const std::vector<std::string_view> fields = split_commas(line);
+  for_each_csv_line(text, [&](const CsvLine& line) {
+    const std::span<const std::string_view> fields = line.fields;
     if (columns == 0) {
-      std::vector<std::string> names;
-      for (std::string_view f : fields) names.push_back(lower(f));
+      const std::vector<std::string> names = csv_header_names(fields);
       const std::vector<std::string> four{"t", "x", "y", "yaw"};
       std::vector<std::string> five = four;
       five.push_back("speed");
       if (names != four && names != five) {
-        fail("{}:{}: expected the header row 't,x,y,yaw' or 't,x,y,yaw,speed', got '{}'", source_name, line_no, line);
+        fail("{}:{}: expected the header row 't,x,y,yaw' or 't,x,y,yaw,speed', got '{}'", source_name, line.number,
+             line.text);
       }
       columns = names.size();
-      if (end == text.size()) break;
-      continue;
+      return;
     }
     if (fields.size() != columns) {
-      fail("{}:{}: expected {} comma-separated values ({}), got {}", source_name, line_no, columns,
+      fail("{}:{}: expected {} comma-separated values ({}), got {}", source_name, line.number, columns,
            columns == 4 ? "t,x,y,yaw" : "t,x,y,yaw,speed", fields.size());
     }
     static constexpr const char* kNames[] = {"t", "x", "y", "yaw", "speed"};
     double v[5] = {};
     for (size_t c = 0; c < columns; ++c) {
-      const std::string_view f = fields[c];
-      const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), v[c]);
-      if (f.empty() || ec != std::errc() || ptr != f.data() + f.size() || !std::isfinite(v[c])) {
-        fail("{}:{}: column '{}': expected a finite number, got '{}'", source_name, line_no, kNames[c], f);
+      if (!csv_finite_number(fields[c], v[c])) {
+        fail("{}:{}: column '{}': expected a finite number, got '{}'", source_name, line.number, kNames[c], fields[c]);
       }
     }
     TrajectoryPoint p{v[0], v[1], v[2], v[3], std::nullopt};
     if (columns == 5) {
-      if (v[4] < 0.0) fail("{}:{}: column 'speed': expected a speed >= 0 m/s, got {}", source_name, line_no, v[4]);
+      if (v[4] < 0.0) fail("{}:{}: column 'speed': expected a speed >= 0 m/s, got {}", source_name, line.number, v[4]);
       p.speed_mps = v[4];
     }
     if (!points.empty() && p.t_s < points.back().t_s) {
-      fail("{}:{}: t={} is before the previous row's t={} (time must not decrease)", source_name, line_no, p.t_s,
+      fail("{}:{}: t={} is before the previous row's t={} (time must not decrease)", source_name, line.number, p.t_s,
            points.back().t_s);
     }
     points.push_back(p);
-    if (end == text.size()) break;
-  }
+  });
   if (columns == 0) fail("{}: empty trajectory: expected a header row 't,x,y,yaw[,speed]' and poses", source_name);
   if (points.empty()) fail("{}: the trajectory has a header but no poses", source_name);
   return points;

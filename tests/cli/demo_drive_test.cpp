@@ -7,6 +7,7 @@
 #include <navee/io/image_decode.hpp>
 #include <navee/runtime/drive_io.hpp>
 
+#include "support/demo_frames.hpp"
 #include "support/run_command.hpp"
 #include "support/shared_data.hpp"
 #include "support/temp_dir.hpp"
@@ -15,8 +16,6 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <array>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -72,35 +71,6 @@ const runtime::CameraFrame* frame_before(const std::vector<runtime::CameraFrame>
   return best;
 }
 
-// Mean colour of a ring inside lamp k of a housing (three lamps stacked, as the generator draws them).
-std::array<double, 3> lamp_colour(const ImageRGB8& image, const BoundingBox& box, int k) {
-  const double cx = box.x + box.width / 2.0, cy = box.y + box.height * (k + 0.5) / 3.0, r = box.width * 0.34;
-  std::array<double, 3> sum{};
-  int n = 0;
-  for (int y = static_cast<int>(cy - r); y <= static_cast<int>(cy + r); ++y)
-    for (int x = static_cast<int>(cx - r); x <= static_cast<int>(cx + r); ++x) {
-      const double d = std::hypot(x + 0.5 - cx, y + 0.5 - cy);
-      if (d < 0.55 * r || d > 0.85 * r) continue;
-      const uint8_t* p = image.at(x, y);
-      for (int c = 0; c < 3; ++c) sum[static_cast<size_t>(c)] += p[c];
-      ++n;
-    }
-  for (double& s : sum) s /= std::max(n, 1);
-  return sum;
-}
-
-template <typename Match>
-double share_of_pixels(const ImageRGB8& image, const BoundingBox& b, Match match) {
-  int hits = 0, n = 0;
-  for (int y = static_cast<int>(b.y); y < static_cast<int>(b.y + b.height); ++y)
-    for (int x = static_cast<int>(b.x); x < static_cast<int>(b.x + b.width); ++x) {
-      if (x < 0 || y < 0 || x >= image.width || y >= image.height) continue;
-      hits += match(image.at(x, y)) ? 1 : 0;
-      ++n;
-    }
-  return n == 0 ? 0.0 : static_cast<double>(hits) / n;
-}
-
 TEST(DemoDrive, FramesShowTheLightsAndCrosswalksOfTheMap) {
   test::TempDir dir;
   auto r = run_demo_drive(drive_args(dir / "drive", "1"));
@@ -133,12 +103,7 @@ TEST(DemoDrive, FramesShowTheLightsAndCrosswalksOfTheMap) {
       EXPECT_TRUE(b.x >= 0 && b.y >= 0 && b.x + b.width <= 640 && b.y + b.height <= 360) << roi.task;
       if (roi.task == "pedestrian") {
         ++people;
-        // A person's dark blue coat, or for "no" the cone's orange.
-        const double share = share_of_pixels(image, b, [&](const uint8_t* p) {
-          return person == "yes" ? std::abs(p[0] - 48) < 10 && std::abs(p[1] - 52) < 10 && std::abs(p[2] - 72) < 10
-                                 : p[0] > 200 && p[1] > 80 && p[1] < 140 && p[2] < 70;
-        });
-        EXPECT_GT(share, 0.1) << "pedestrian " << person;
+        EXPECT_GT(test::pedestrian_share(image, b, person == "yes"), 0.1) << "pedestrian " << person;
         continue;
       }
       ASSERT_EQ(roi.task, "traffic_light_state");
@@ -151,8 +116,7 @@ TEST(DemoDrive, FramesShowTheLightsAndCrosswalksOfTheMap) {
       EXPECT_LT(std::max({corner[0], corner[1], corner[2]}), 70) << "the housing is dark";
       if (b.width < 16) continue;  // far lights: too few pixels in a lamp's ring to measure
       for (int k = 0; k < 3; ++k) {
-        const std::array<double, 3> c = lamp_colour(image, b, k);
-        const double brightest = std::max({c[0], c[1], c[2]});
+        const double brightest = test::brightest_channel(test::lamp_colour(image, b, k));
         if (state == order[static_cast<size_t>(k)]) {
           EXPECT_GT(brightest, 180) << state << " lamp should be lit";
         } else {

@@ -40,6 +40,10 @@ struct ChartSpec {
 
 std::string svg_line_chart(const ChartSpec& spec, const std::vector<ChartSeries>& series);
 
+// A "nice" axis tick step, 1, 2 or 5 times a power of ten, giving about `target` ticks over the span
+// (1 for an empty span): for charts drawn outside svg_line_chart whose axes should read like its axes.
+double nice_tick_step(double span, int target);
+
 // Escapes &, <, >, " for SVG/HTML text.
 std::string xml_escape(std::string_view s);
 
