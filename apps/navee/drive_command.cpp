@@ -76,6 +76,10 @@ void run_drive(const DriveArgs& a) {
   const ExitTable table = load_exit_table(a.exit_table);
   const auto points = nav::load_trajectory_csv(a.trajectory);
   const auto frames = runtime::load_frames_csv(a.frames);
+  // Every image must be there before hours of replay start (an unreadable one is dropped, not fatal).
+  for (const auto& f : frames)
+    if (!std::filesystem::is_regular_file(f.image))
+      fail("{}: frame {} (t={} s): image {} not found", a.frames, f.index, f.t_s, f.image.string());
   const nav::RouteFile route = nav::load_route_json(a.route);
   const nav::LaneletMap map = load_map(a.map);
 

@@ -106,7 +106,16 @@ FrameResult NavEeRuntime::run(const CameraFrame& frame, const ExitPlan& plan, co
     r.y = nav->y;
   }
   const auto td = Clock::now();
-  const ImageRGB8 image = decode_image_file(frame.image);
+  ImageRGB8 image;
+  try {
+    image = decode_image_file(frame.image);
+  } catch (const Error& e) {
+    // One unreadable camera frame must not stop the node: it is recorded as dropped, with the reason.
+    r.dropped = true;
+    r.drop_reason = fmt::format("the image could not be read: {}", e.what());
+    r.latency.total_ms = ms_since(t0);
+    return r;
+  }
   r.latency.decode_ms = ms_since(td);
   std::vector<TaskResult> skipped;
   const std::vector<TaskRequest> requests = requests_for(plan, frame, skipped);

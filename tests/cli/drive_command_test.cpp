@@ -111,5 +111,13 @@ TEST_F(DriveCommand, BadFramesFileIsANamedError) {
   EXPECT_NE(r.out.find("column 't'"), std::string::npos) << r.out;
 }
 
+TEST_F(DriveCommand, AMissingImageIsNamedBeforeTheDriveStarts) {
+  test::write_text(dir_ / "frames.csv", "t,image\n0,f.png\n1,gone.png\n");
+  const auto r = test::run_navee(args((dir_ / "exits.yaml").string()));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("frame 1 (t=1 s): image"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("gone.png not found"), std::string::npos) << r.out;
+}
+
 }  // namespace
 }  // namespace navee

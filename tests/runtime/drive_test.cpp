@@ -282,5 +282,20 @@ TEST_F(Drive, BaselineMeasuresFullDepthOnTheSameFrames) {
   }
 }
 
+TEST_F(Drive, AnUnreadableFrameIsDroppedWithItsReasonAndTheDriveGoesOn) {
+  DriveInput in = input_;
+  in.frames.resize(3);
+  test::write_text(dir_ / "broken.png", "not a png at all");
+  in.frames[1].image = dir_ / "broken.png";
+  const DriveOutput out = drive(fallbacks_, in);
+  ASSERT_EQ(out.frames.size(), 3U);
+  EXPECT_FALSE(out.frames[0].dropped);
+  EXPECT_TRUE(out.frames[1].dropped);
+  EXPECT_NE(out.frames[1].drop_reason.find("broken.png"), std::string::npos) << out.frames[1].drop_reason;
+  EXPECT_TRUE(out.frames[1].tasks.empty());
+  EXPECT_FALSE(out.frames[2].dropped);
+  EXPECT_FALSE(out.frames[2].tasks.empty());
+}
+
 }  // namespace
 }  // namespace navee::runtime

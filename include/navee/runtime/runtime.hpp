@@ -35,7 +35,8 @@ class NavEeRuntime {
   // Between frames (call it when idle, from the thread that calls process): the pre-switch work that needs
   // the session — the kept system text deepened to the deepest exit announced so far. Returns the ms spent.
   double prepare();
-  // Decodes the frame's image, plans from the navigation state at the frame's time, runs the tasks.
+  // Decodes the frame's image, plans from the navigation state at the frame's time, runs the tasks. A
+  // frame whose image cannot be read comes back dropped, with the decoder's message as drop_reason.
   FrameResult process(const CameraFrame& frame);
   // The same frame with a given plan (no navigation): the full-depth baseline and tests use it.
   FrameResult process_with_plan(const CameraFrame& frame, const ExitPlan& plan);
