@@ -36,15 +36,7 @@ TEST(LazyPaging, BlocksBeyondTheExitAreNeverRead) {
   const auto dir = std::filesystem::path(NAVEE_BINARY_DIR) / "lazy-paging-test";
   std::filesystem::create_directories(dir);
   const auto path = dir / "model.gguf";
-  RandomLlamaSpec spec;
-  spec.n_embd = 512;
-  spec.n_ff = 2048;
-  spec.n_head = 8;
-  spec.n_head_kv = 8;
-  spec.n_layer = 6;
-  spec.n_vocab = 256;
-  write_random_llama(path, spec);
-  ASSERT_TRUE(test::evict_from_page_cache(path));
+  ASSERT_TRUE(test::write_cold_paging_model(path));
 
   auto file = gguf::Reader::open(path);
   if (block_residency(*file, 5) > 0.5)
