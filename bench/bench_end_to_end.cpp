@@ -6,6 +6,8 @@
 // Wall time and user CPU time are both reported: the machine is shared, and a user/wall ratio far below
 // the thread count means other work took the cores and the tokens/s are low for that reason.
 
+#include "bench_machine.hpp"
+
 #include <navee/core/error.hpp>
 #include <navee/core/progress.hpp>
 #include <navee/core/svg_chart.hpp>
@@ -226,24 +228,8 @@ std::string summary_table(const std::vector<Result>& results) {
   return s;
 }
 
-std::string cpu_model_name() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      return colon == std::string::npos ? line : line.substr(colon + 2);
-    }
-  return "unknown";
-}
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  ::gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
+using navee::bench::cpu_model_name;
+using navee::bench::utc_now;
 
 std::string json_opt(std::optional<double> v) { return v ? fmt::format("{:.1f}", *v) : "null"; }
 

@@ -17,6 +17,8 @@
 //   bench_runtime [--dir DIR] [--threads N] [--type q4_k_m|q8_0] [--tile PX] [--reps-a N] [--reps-b N]
 //                 [--image FILE] [--b-big] [--skip-a] [--skip-b] [--json FILE]
 
+#include "bench_machine.hpp"
+
 #include <navee/core/error.hpp>
 #include <navee/core/image.hpp>
 #include <navee/core/thread_pool.hpp>
@@ -152,24 +154,8 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-std::string cpu_model_name() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      return colon == std::string::npos ? line : line.substr(colon + 2);
-    }
-  return "unknown";
-}
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  ::gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
+using navee::bench::cpu_model_name;
+using navee::bench::utc_now;
 
 double user_cpu_ms() {
   rusage u{};
