@@ -57,7 +57,8 @@ std::optional<ExitTable> conservative(const runtime::StaleAction& action, const 
 std::string plan_text(const runtime::FrameResult& r) {
   std::string s;
   for (const auto& t : r.tasks) {
-    s += fmt::format("{}{}@{}", s.empty() ? "" : " ", t.task, t.exit_layer);
+    s += t.exit_layer > 0 ? fmt::format("{}{}@{}", s.empty() ? "" : " ", t.task, t.exit_layer)
+                          : fmt::format("{}{}(skipped)", s.empty() ? "" : " ", t.task);
     if (!t.fallback.empty()) s += fmt::format("[{}]", t.fallback);
   }
   return s.empty() ? "(no tasks)" : s;

@@ -40,11 +40,14 @@ void add_frame(Tally& t, const FrameResult& f) {
   for (const TaskResult& r : f.tasks) {
     const int k = seen[r.task]++;
     const std::string key = k == 0 ? r.task : fmt::format("{}#{}", r.task, k);
-    if (const auto it = f.full_depth_labels.find(key); it != f.full_depth_labels.end()) {
+    // A skipped task (exit 0: the no_roi fallback's skip) gave no answer and ran no block: only its
+    // fallback is counted.
+    const bool ran = r.exit_layer > 0;
+    if (const auto it = f.full_depth_labels.find(key); ran && it != f.full_depth_labels.end()) {
       ++t.answers;
       if (it->second == r.label) ++t.agreed;
     }
-    ++t.exit_counts[r.task][r.exit_layer];
+    if (ran) ++t.exit_counts[r.task][r.exit_layer];
     std::string_view rest = r.fallback;
     while (!rest.empty()) {
       const size_t plus = rest.find('+');

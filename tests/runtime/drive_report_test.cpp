@@ -145,6 +145,31 @@ TEST(DriveSummary, PerContextNumbers) {
   EXPECT_EQ(all.exits, (std::map<std::string, int>{{kLight, 3}, {kPed, 5}}));
 }
 
+TEST(DriveSummary, SkippedTasksCountAsFallbacksOnly) {
+  // The no_roi fallback's skip: exit 0, no label. It is neither an answer nor an exit used.
+  FrameResult f;
+  f.context = "crosswalk";
+  f.latency.total_ms = 10;
+  f.full_depth_total_ms = 20;
+  TaskResult ran;
+  ran.task = "waymo_person";
+  ran.exit_layer = 5;
+  ran.label = "yes";
+  TaskResult skipped;
+  skipped.task = "pedestrian";
+  skipped.planned_exit = 3;
+  skipped.fallback = "no_roi";
+  f.tasks = {ran, skipped};
+  f.full_depth_labels = {{"waymo_person", "no"}, {"pedestrian", ""}};
+  const std::vector<FrameResult> frames{f};
+  const DriveSummary s = summarize_drive(frames, 8);
+  ASSERT_EQ(s.contexts.size(), 1U);
+  EXPECT_EQ(s.contexts[0].exits, (std::map<std::string, int>{{"waymo_person", 5}}));
+  ASSERT_TRUE(s.contexts[0].agreement.has_value());
+  EXPECT_DOUBLE_EQ(*s.contexts[0].agreement, 0.0);  // one answer, and it differs; the skip is not one
+  EXPECT_EQ(s.contexts[0].fallbacks.at("no_roi"), 1);
+}
+
 TEST(DriveSummary, NothingMeasuredStaysUnset) {
   const DriveSummary empty = summarize_drive({}, 8);
   EXPECT_TRUE(empty.contexts.empty());
