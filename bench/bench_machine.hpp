@@ -3,6 +3,7 @@
 // named, and stamped with the time they were taken.
 
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -27,6 +28,14 @@ inline std::string utc_now() {
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
+}
+
+// The build directory: the parent of bin/, where the benchmark executables live (the working directory
+// when /proc/self/exe cannot be read).
+inline std::filesystem::path build_dir() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::current_path() : exe.parent_path().parent_path();
 }
 
 }  // namespace navee::bench

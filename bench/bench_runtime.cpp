@@ -93,12 +93,7 @@ struct Options {
   bool b_big = false, skip_a = false, skip_b = false;
 };
 
-// The build directory is the parent of bin/, where this executable lives.
-fs::path build_dir() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::current_path() : exe.parent_path().parent_path();
-}
+using navee::bench::build_dir;
 
 void usage() {
   std::puts(

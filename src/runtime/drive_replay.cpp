@@ -119,8 +119,9 @@ DriveOutput replay_drive(NavEeRuntime& rt, const DriveInput& in, const DriveOpti
   if (in.route.empty()) fail("drive: the route has no lanelets");
   const double deadline_ms = o.deadline_ms > 0 ? o.deadline_ms : rt.planner().config().deadline_ms;
   // The route is known when the drive starts (the planner published it before the car moved).
-  const double t_route = in.poses.empty() ? (in.frames.empty() ? 0.0 : in.frames.front().t_s) : in.poses.front().t_s;
-  rt.on_route(in.route, std::min(t_route, in.frames.empty() ? t_route : in.frames.front().t_s));
+  double t_route = in.frames.empty() ? 0.0 : in.frames.front().t_s;
+  if (!in.poses.empty()) t_route = in.frames.empty() ? in.poses.front().t_s : std::min(t_route, in.poses.front().t_s);
+  rt.on_route(in.route, t_route);
   DriveOutput out;
   out.frames = o.realtime ? realtime(rt, in, o, deadline_ms, out.max_queue) : reproducible(rt, in, o, deadline_ms);
   out.timeline = rt.navigation().timeline();

@@ -16,8 +16,7 @@ namespace navee::runtime {
 namespace {
 
 void append_fallback(PlannedTask& t, const char* name, const std::string& reason) {
-  t.fallback += t.fallback.empty() ? name : fmt::format("+{}", name);
-  t.reason += t.reason.empty() ? reason : "; " + reason;
+  fallback::append(t.fallback, t.reason, name, reason);
 }
 
 void check_known(const std::vector<std::string>& tasks, const std::set<std::string>& known, const std::string& where) {

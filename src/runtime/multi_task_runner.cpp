@@ -169,11 +169,8 @@ struct MultiTaskRunner::Impl {
       fail("task '{}': exit layer {} is outside 1 .. {} (the model's blocks)", r.task, r.exit_layer, model->n_layer());
   }
 
-  ImageRGB8 view_of(const ImageRGB8& frame, const TaskDefinition& t, const std::optional<BoundingBox>& roi) const {
-    if (t.crop.mode == CropPolicy::Mode::Box && !roi) return frame;  // the caller flagged it (no_roi)
-    return crop_to_rect(frame, task_crop_rect(t, roi, frame.width, frame.height));
-  }
-
+  // The pixels a request looks at: a box task without an ROI looks at the whole frame (the caller has
+  // flagged it no_roi).
   PixelRect rect_of(const ImageRGB8& frame, const TaskDefinition& t, const std::optional<BoundingBox>& roi) const {
     if (t.crop.mode == CropPolicy::Mode::Box && !roi) return {0, 0, frame.width, frame.height};
     return task_crop_rect(t, roi, frame.width, frame.height);
@@ -298,8 +295,7 @@ MultiTaskOutput MultiTaskRunner::run(const ImageRGB8& frame, std::span<const Tas
         res.ms += res.escalation_ms;
         const std::string why = fmt::format("top probability {:.3f} under tau {:.3f} at exit {}: continued to exit {}",
                                             first_confidence, m.options.confidence_tau, res.planned_exit, res.exit_layer);
-        res.fallback += res.fallback.empty() ? fallback::kLowConfidence : std::string("+") + fallback::kLowConfidence;
-        res.fallback_reason += res.fallback_reason.empty() ? why : "; " + why;
+        fallback::append(res.fallback, res.fallback_reason, fallback::kLowConfidence, why);
       }
       out.tasks_ms += res.ms;
       out.deepest_exit = std::max(out.deepest_exit, res.exit_layer);
@@ -328,7 +324,7 @@ MultiTaskOutput MultiTaskRunner::run_separately(const ImageRGB8& frame, std::spa
     const auto& p = m.prep(task.id);
     TaskResult res = m.new_result(r);
     m.session->truncate(0);
-    const ImageEmbedding e = embed_image(*m.clip, m.view_of(frame, task, r.roi), m.options.image_options, m.session->pool());
+    const ImageEmbedding e = embed_image(*m.clip, crop_to_rect(frame, m.rect_of(frame, task, r.roi)), m.options.image_options, m.session->pool());
     out.preprocess_ms += e.preprocess_ms;
     out.vision_ms += e.vision_ms;
     auto t0 = Clock::now();

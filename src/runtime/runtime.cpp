@@ -68,22 +68,20 @@ std::vector<TaskRequest> NavEeRuntime::requests_for(const ExitPlan& plan, const 
       any = true;
     }
     if (any) continue;
-    const auto join = [](std::string a, const std::string& b, const char* sep) { return a.empty() ? b : a + sep + b; };
-    TaskRequest r{p.task, L, std::nullopt, join(p.fallback, fallback::kNoRoi, "+"), p.reason};
+    TaskRequest r{p.task, L, std::nullopt, p.fallback, p.reason};
+    const char* why = "the task crops to a detector's box and the frame has no ROI for it";
     if (planner_.config().no_roi_skip) {
       TaskResult s;
       s.task = p.task;
       s.planned_exit = p.exit_layer;
-      s.fallback = r.fallback;
-      s.fallback_reason = join(p.reason, "the task crops to a detector's box and the frame has no ROI for it: skipped", "; ");
+      s.fallback = p.fallback;
+      s.fallback_reason = p.reason;
+      fallback::append(s.fallback, s.fallback_reason, fallback::kNoRoi, fmt::format("{}: skipped", why));
       skipped.push_back(std::move(s));
       continue;
     }
-    r.fallback_reason = join(p.reason,
-                             fmt::format("the task crops to a detector's box and the frame has no ROI for it: whole "
-                                         "frame at full depth ({})",
-                                         L),
-                             "; ");
+    fallback::append(r.fallback, r.fallback_reason, fallback::kNoRoi,
+                     fmt::format("{}: whole frame at full depth ({})", why, L));
     out.push_back(std::move(r));
   }
   return out;

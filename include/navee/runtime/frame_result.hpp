@@ -11,6 +11,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace navee::runtime {
@@ -40,6 +41,14 @@ inline constexpr const char* kMissingContext = "missing_context";  // context no
 inline constexpr const char* kMissingTask = "missing_task";      // context names a task the table has no exit for
 inline constexpr const char* kNoRoi = "no_roi";                  // box task, frame carried no ROI for it
 inline constexpr const char* kLowConfidence = "low_confidence";  // escalated deeper: top probability under tau
+
+// Adds a fallback to what a task already carries: names joined with '+', reasons with "; ".
+inline void append(std::string& names, std::string& reasons, std::string_view name, std::string_view reason) {
+  if (!names.empty()) names += '+';
+  names += name;
+  if (!reasons.empty()) reasons += "; ";
+  reasons += reason;
+}
 }  // namespace fallback
 
 struct TaskResult {
