@@ -61,7 +61,15 @@ if(NOT NAVEE_KERNELS_ONLY)
   navee_module(navee_runtime runtime)
   target_link_libraries(navee_runtime PUBLIC navee_ee navee_nav PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 
+  # ROS 2 data without ROS: the XCDR1 (classic CDR) messages of the Autoware topics navee reads and
+  # writes, and rosbag2 recordings (.db3 through SQLite, .mcap with zstd/lz4 chunks).
+  find_package(SQLite3 REQUIRED)
+  pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+  pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+  navee_module(navee_ros ros)
+  target_link_libraries(navee_ros PUBLIC navee_core PRIVATE SQLite::SQLite3 PkgConfig::ZSTD PkgConfig::LZ4)
+
   # Umbrella target for applications.
   add_library(navee INTERFACE)
-  target_link_libraries(navee INTERFACE navee_runtime navee_ee navee_model navee_nav navee_io)
+  target_link_libraries(navee INTERFACE navee_runtime navee_ee navee_model navee_nav navee_io navee_ros)
 endif()

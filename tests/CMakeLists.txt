@@ -50,6 +50,7 @@ if(NOT NAVEE_KERNELS_ONLY)
   navee_test_area(vision LIBS navee_model navee_io)
   navee_test_area(ee LIBS navee_ee)
   navee_test_area(runtime LIBS navee_runtime)
+  navee_test_area(ros LIBS navee_ros LABELS parser)
   navee_test_area(cli LIBS navee)
   if(TARGET navee_test_cli AND TARGET navee_cli)
     add_dependencies(navee_test_cli navee_cli)  # the CLI tests run bin/navee
