@@ -12,6 +12,7 @@ endif()
 include(GoogleTest)
 
 set(NAVEE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Fixtures and golden data (../shared)")
+option(NAVEE_UNITY_TESTS "Compile each test area's files in batches (faster builds)" OFF)
 
 # Every test executable of a parser or kernel area: what the sanitizer build runs.
 add_custom_target(navee_tests_parser_kernels)
@@ -31,6 +32,12 @@ function(navee_test_area area)
                                                NAVEE_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   navee_warnings(${target})
+  # Test code is glue around the library (which keeps its -O3): -O1 compiles it about a quarter faster
+  # and runs the same assertions. Numerics do not change: no fast-math, no contraction in ISO C++ mode.
+  target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1>)
+  # Test files compile in batches (one translation unit per batch): GoogleTest, JSON and fmt are parsed
+  # and instantiated once per batch instead of once per file, which is most of a test file's build time.
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ${NAVEE_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 8)
   # One label per test, the area's name (a list here would be split into separate properties).
   gtest_discover_tests(${target} PROPERTIES LABELS ${area} DISCOVERY_TIMEOUT 120)
   if("parser" IN_LIST ARG_LABELS OR "kernels" IN_LIST ARG_LABELS)
