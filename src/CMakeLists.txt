@@ -67,7 +67,7 @@ if(NOT NAVEE_KERNELS_ONLY)
   pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
   pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
   navee_module(navee_ros ros)
-  target_link_libraries(navee_ros PUBLIC navee_core PRIVATE SQLite::SQLite3 PkgConfig::ZSTD PkgConfig::LZ4)
+  target_link_libraries(navee_ros PUBLIC navee_core PRIVATE SQLite::SQLite3 PkgConfig::ZSTD PkgConfig::LZ4 yaml-cpp)
 
   # Umbrella target for applications.
   add_library(navee INTERFACE)
