@@ -69,7 +69,49 @@ if(NOT NAVEE_KERNELS_ONLY)
   navee_module(navee_ros ros)
   target_link_libraries(navee_ros PUBLIC navee_core PRIVATE SQLite::SQLite3 PkgConfig::ZSTD PkgConfig::LZ4 yaml-cpp)
 
+  # Autoware messages <-> the runtime: routes, poses and camera frames in, results out; rosbag2 drives.
+  navee_module(navee_autoware autoware)
+  target_link_libraries(navee_autoware PUBLIC navee_runtime navee_ros)
+
+  # Autoware over Cyclone DDS without ROS (optional: on when Debian's cyclonedds-dev + cyclonedds-tools
+  # are installed, which scripts/setup does). The message types are compiled by idlc from idl/ at build
+  # time, for the Autoware release NAVEE_AUTOWARE_MSGS (fields changed between releases: docs/autoware.md).
+  find_package(CycloneDDS QUIET)
+  find_program(NAVEE_IDLC idlc)
+  set(NAVEE_AUTOWARE_MSGS "1.12.0" CACHE STRING "autoware_msgs release the DDS types follow (MAJOR.MINOR.PATCH)")
+  if(CycloneDDS_FOUND AND NAVEE_IDLC AND NOT CMAKE_CROSSCOMPILING)
+    if(NOT NAVEE_AUTOWARE_MSGS MATCHES "^([0-9]+)\\.([0-9]+)\\.([0-9]+)$")
+      message(FATAL_ERROR "NAVEE_AUTOWARE_MSGS='${NAVEE_AUTOWARE_MSGS}': expected MAJOR.MINOR.PATCH, e.g. 1.12.0")
+    endif()
+    math(EXPR navee_autoware_msgs_number "${CMAKE_MATCH_1} * 10000 + ${CMAKE_MATCH_2} * 100 + ${CMAKE_MATCH_3}")
+    enable_language(C)
+    set(idl_dir ${PROJECT_SOURCE_DIR}/idl)
+    set(idl_out ${CMAKE_CURRENT_BINARY_DIR}/dds_types)
+    file(MAKE_DIRECTORY ${idl_out})
+    file(GLOB idl_files CONFIGURE_DEPENDS ${idl_dir}/*.idl)
+    set(idl_sources)
+    foreach(idl IN LISTS idl_files)
+      get_filename_component(stem ${idl} NAME_WE)
+      add_custom_command(
+        OUTPUT ${idl_out}/${stem}.c ${idl_out}/${stem}.h
+        COMMAND ${NAVEE_IDLC} -DAUTOWARE_MSGS_VERSION=${navee_autoware_msgs_number} -I ${idl_dir} -o ${idl_out} ${idl}
+        DEPENDS ${idl_files}
+        COMMENT "idlc ${stem}.idl (autoware_msgs ${NAVEE_AUTOWARE_MSGS})")
+      list(APPEND idl_sources ${idl_out}/${stem}.c)
+    endforeach()
+    add_library(navee_dds_types STATIC ${idl_sources})
+    target_include_directories(navee_dds_types PUBLIC ${idl_out})
+    target_link_libraries(navee_dds_types PUBLIC CycloneDDS::ddsc)
+    navee_module(navee_dds dds)
+    target_link_libraries(navee_dds PUBLIC navee_ros PRIVATE navee_dds_types CycloneDDS::ddsc)
+    target_compile_definitions(navee_dds PUBLIC NAVEE_HAVE_DDS=1 NAVEE_AUTOWARE_MSGS_VERSION=${navee_autoware_msgs_number}
+                                                NAVEE_AUTOWARE_MSGS_TEXT="${NAVEE_AUTOWARE_MSGS}")
+    message(STATUS "navee: Autoware over Cyclone DDS ${CycloneDDS_VERSION} (autoware_msgs ${NAVEE_AUTOWARE_MSGS})")
+  else()
+    message(STATUS "navee: no Cyclone DDS (cyclonedds-dev, cyclonedds-tools): navee autoware is not built")
+  endif()
+
   # Umbrella target for applications.
   add_library(navee INTERFACE)
-  target_link_libraries(navee INTERFACE navee_runtime navee_ee navee_model navee_nav navee_io navee_ros)
+  target_link_libraries(navee INTERFACE navee_autoware navee_runtime navee_ee navee_model navee_nav navee_io navee_ros)
 endif()

@@ -16,3 +16,10 @@ navee_tool(navee_demo_scenes navee-demo-scenes make_demo_scenes.cpp demo_scene.c
 find_package(nlohmann_json REQUIRED)
 navee_tool(navee_demo_drive navee-demo-drive make_demo_drive.cpp demo_scene.cpp)
 target_link_libraries(navee_demo_drive PRIVATE nlohmann_json::nlohmann_json)
+# A CSV drive as a rosbag2 file with Autoware's topics; and a bag played onto DDS as Autoware publishes it
+# (tests/cli/autoware_test.cpp runs `navee autoware` against it).
+navee_tool(navee_drive_bag navee-drive-bag make_drive_bag.cpp)
+if(TARGET navee_dds)
+  navee_tool(navee_ros_play navee-ros-play ros_play.cpp)
+  target_link_libraries(navee_ros_play PRIVATE navee_dds)
+endif()

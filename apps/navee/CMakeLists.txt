@@ -7,6 +7,9 @@ target_include_directories(navee_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(yaml-cpp REQUIRED)
 target_link_libraries(navee_cli PRIVATE navee CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp)
 navee_warnings(navee_cli)
+if(TARGET navee_dds)
+  target_link_libraries(navee_cli PRIVATE navee_dds)  # navee autoware
+endif()
 
 # `navee profile` under mpirun (OpenMPI from Debian); without MPI the command runs as one process.
 find_package(MPI COMPONENTS CXX)

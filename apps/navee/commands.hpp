@@ -31,5 +31,6 @@ void register_report(CLI::App& app);
 
 // Nav-EE online: the runtime over a recorded drive
 void register_drive(CLI::App& app);
+void register_autoware(CLI::App& app);  // a node beside Autoware over Cyclone DDS (docs/autoware.md)
 
 }  // namespace navee::cli

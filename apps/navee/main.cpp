@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   navee::cli::register_select(app);
   navee::cli::register_report(app);
   navee::cli::register_drive(app);
+  navee::cli::register_autoware(app);
 
   try {
     app.parse(argc, argv);

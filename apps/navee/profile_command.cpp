@@ -4,6 +4,7 @@
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "stop_signal.hpp"
 #include "mpi_world.hpp"
 
 #include <navee/core/error.hpp>
@@ -37,12 +38,6 @@ struct ProfileArgs {
   int latency_decode = 4;
 };
 
-// The flag a SIGINT/SIGTERM handler may touch: the only state a signal handler can share safely.
-std::atomic<bool>& stop_requested() {
-  static std::atomic<bool> flag{false};
-  return flag;
-}
-extern "C" void on_stop_signal(int) { stop_requested().store(true); }
 
 ShardSpec parse_shard(const std::string& s) {
   ShardSpec sh;
@@ -114,8 +109,7 @@ void run_profile(const ProfileArgs& a) {
   }
   const bool root = !world || world->rank() == 0;
 
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
+  install_stop_handlers();
 
   ProfilerSetup setup;
   setup.model_path = a.model;

@@ -31,6 +31,7 @@ NavigationSnapshot NavigationTracker::on_pose(double t_s, double x, double y, do
     speed = std::hypot(x - *last_x_, y - *last_y_) / (t_s - *state_.pose_t_s);
   }
   state_.pose_t_s = t_s;
+  last_speed_ = speed;
   state_.x = last_x_ = x;
   state_.y = last_y_ = y;
   state_.changed = false;
@@ -65,6 +66,15 @@ NavigationFreshness NavigationTracker::freshness(double t_s) const {
   if (state_.pose_t_s) f.pose_age_s = std::max(0.0, t_s - *state_.pose_t_s);
   if (state_.route_t_s) f.route_age_s = std::max(0.0, t_s - *state_.route_t_s);
   return f;
+}
+
+std::vector<nav::UpcomingEvent> NavigationTracker::upcoming(nav::EventKind kind, double horizon_m) const {
+  std::lock_guard lock(mutex_);
+  std::vector<nav::UpcomingEvent> out;
+  if (!lookahead_ || !state_.on_route || !previous_arc_) return out;
+  for (auto& e : lookahead_->upcoming(*previous_arc_, last_speed_, horizon_m))
+    if (e.event.kind == kind) out.push_back(std::move(e));
+  return out;
 }
 
 std::vector<nav::ContextChange> NavigationTracker::timeline() const {

@@ -1,5 +1,6 @@
 #include <navee/core/error.hpp>
 #include <navee/io/image_decode.hpp>
+#include <navee/runtime/frame_image.hpp>
 #include <navee/runtime/runtime.hpp>
 
 #include <fmt/format.h>
@@ -17,17 +18,17 @@ NavEeRuntime::NavEeRuntime(std::unique_ptr<MultiTaskRunner> runner, ExitPlanner 
                            const RuntimeOptions& options)
     : runner_(std::move(runner)),
       planner_(std::move(planner)),
-      navigation_(navigation),
+      navigation_(&navigation),
       options_(options),
       prefetcher_(runner_->model_ptr()) {
   if (runner_->model().n_layer() != planner_.n_layers())
     fail("the exit planner is for {} blocks, the model has {}", planner_.n_layers(), runner_->model().n_layer());
 }
 
-void NavEeRuntime::on_route(std::vector<nav::Id> lanelets, double t_s) { navigation_.set_route(std::move(lanelets), t_s); }
+void NavEeRuntime::on_route(std::vector<nav::Id> lanelets, double t_s) { navigation_->set_route(std::move(lanelets), t_s); }
 
 NavigationSnapshot NavEeRuntime::on_pose(double t_s, double x, double y, double yaw, std::optional<double> speed_mps) {
-  const NavigationSnapshot s = navigation_.on_pose(t_s, x, y, yaw, speed_mps);
+  const NavigationSnapshot s = navigation_->on_pose(t_s, x, y, yaw, speed_mps);
   preswitch(s);
   return s;
 }
@@ -39,7 +40,7 @@ void NavEeRuntime::preswitch(const NavigationSnapshot& s) {
   // where every one of them ends.
   int depth = planner_.plan_fresh(s.context).deepest_exit();
   if (s.next_context) depth = std::max(depth, planner_.plan_fresh(*s.next_context).deepest_exit());
-  depth = std::max(depth, planner_.plan_fresh(navigation_.default_context()).deepest_exit());
+  depth = std::max(depth, planner_.plan_fresh(navigation_->default_context()).deepest_exit());
   scheduled_since_frame_ += prefetcher_.request(depth);
   int seen = announced_depth_.load();
   while (depth > seen && !announced_depth_.compare_exchange_weak(seen, depth)) {
@@ -106,7 +107,7 @@ FrameResult NavEeRuntime::run(const CameraFrame& frame, const ExitPlan& plan, co
   const auto td = Clock::now();
   ImageRGB8 image;
   try {
-    image = decode_image_file(frame.image);
+    image = decode_frame_image(frame);
   } catch (const Error& e) {
     // One unreadable camera frame must not stop the node: it is recorded as dropped, with the reason.
     r.dropped = true;
@@ -131,8 +132,8 @@ FrameResult NavEeRuntime::run(const CameraFrame& frame, const ExitPlan& plan, co
 }
 
 FrameResult NavEeRuntime::process(const CameraFrame& frame) {
-  const NavigationSnapshot nav = navigation_.snapshot();
-  const ExitPlan plan = planner_.plan(nav.context, navigation_.freshness(frame.t_s));
+  const NavigationSnapshot nav = navigation_->snapshot();
+  const ExitPlan plan = planner_.plan(nav.context, navigation_->freshness(frame.t_s));
   FrameResult r = run(frame, plan, &nav);
   r.prefetched_for_next = scheduled_since_frame_.exchange(0) > 0;
   return r;

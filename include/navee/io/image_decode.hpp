@@ -41,6 +41,18 @@ ImageRGB8 decode_image_file(const std::filesystem::path& path, const ImageLimits
 // Decodes an image held in memory; `name` is what error messages call it (usually its file name).
 ImageRGB8 decode_image_bytes(std::span<const std::byte> bytes, std::string_view name, const ImageLimits& limits = {});
 
+// An uncompressed camera image as ROS carries it (sensor_msgs/Image): rows of `step` bytes in one of the
+// encodings rgb8, bgr8, rgba8, bgra8, mono8 (rgb16/bgr16/mono16 and Bayer patterns are refused by name).
+struct RawImageView {
+  std::string_view encoding;
+  uint32_t width = 0, height = 0, step = 0;
+  bool big_endian = false;
+  std::span<const uint8_t> data;
+};
+// Converts to RGB; throws navee::Error naming `name` when the encoding is unsupported, the step is shorter
+// than a row or the data shorter than height rows, or the size passes the limits.
+ImageRGB8 decode_raw_image(const RawImageView& raw, std::string_view name, const ImageLimits& limits = {});
+
 // Writes an 8-bit RGB PNG (for looking at tiles while debugging). Atomic: the image is written to a
 // temporary file beside `path` and renamed over it, so a reader never sees a half-written file.
 void write_png(const std::filesystem::path& path, const ImageRGB8& image);

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -24,9 +25,19 @@ struct TaskRoi {
   BoundingBox box;  // pixels, top-left x, y, width, height (the manifest's convention)
 };
 
+// A camera image held in memory (a live or recorded ROS camera message) instead of a file: compressed
+// bytes (JPEG/PNG, `raw_encoding` empty) or raw rows in a sensor_msgs/Image encoding.
+struct InMemoryImage {
+  std::vector<uint8_t> bytes;
+  std::string raw_encoding;  // "" compressed; else rgb8, bgr8, rgba8, bgra8, mono8
+  uint32_t width = 0, height = 0, step = 0;
+  bool big_endian = false;
+};
+
 struct CameraFrame {
   double t_s = 0.0;                 // capture time, the clock the poses use
-  std::filesystem::path image;      // JPEG or PNG
+  std::filesystem::path image;      // JPEG or PNG (or, with `memory`, the name errors and frames.jsonl use)
+  std::shared_ptr<const InMemoryImage> memory;  // when set, the image is this, not the file
   std::string camera = "front";
   std::vector<TaskRoi> rois;
   int64_t index = 0;                // position in the input stream

@@ -41,6 +41,10 @@ class NavigationTracker {
   NavigationSnapshot snapshot() const;
   NavigationFreshness freshness(double t_s) const;
   std::vector<nav::ContextChange> timeline() const;  // every context change so far, over all routes
+  // Route events of one kind ahead of the newest on-route pose within horizon_m, nearest first (empty
+  // off the route or before a route): e.g. the traffic lights whose regulatory elements a traffic-light
+  // answer is about.
+  std::vector<nav::UpcomingEvent> upcoming(nav::EventKind kind, double horizon_m) const;
   const std::string& default_context() const { return rules_.default_context; }
 
  private:
@@ -53,6 +57,7 @@ class NavigationTracker {
   NavigationSnapshot state_;
   std::optional<double> previous_arc_;
   std::optional<double> last_x_, last_y_;
+  double last_speed_ = 0.0;
 };
 
 }  // namespace navee::runtime

@@ -51,7 +51,10 @@ class NavEeRuntime {
   const ExitPlanner& planner() const { return planner_; }
   MultiTaskRunner& runner() { return *runner_; }
   BlockPrefetcher& prefetcher() { return prefetcher_; }
-  NavigationTracker& navigation() { return navigation_; }
+  NavigationTracker& navigation() { return *navigation_; }
+  // A new map (Autoware's "map (re)loaded"): navigation continues on a tracker over it. Call from the
+  // thread that calls process, between frames; the tracker must outlive the runtime or the next call.
+  void set_navigation(NavigationTracker& navigation) { navigation_ = &navigation; }
   int n_layers() const { return planner_.n_layers(); }
 
  private:
@@ -60,7 +63,7 @@ class NavEeRuntime {
 
   std::unique_ptr<MultiTaskRunner> runner_;
   ExitPlanner planner_;
-  NavigationTracker& navigation_;
+  NavigationTracker* navigation_;
   RuntimeOptions options_;
   BlockPrefetcher prefetcher_;
   std::atomic<int> scheduled_since_frame_{0};
