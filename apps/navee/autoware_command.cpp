@@ -58,6 +58,7 @@ struct Input {
   std::optional<Clock::time_point> last;
   uint64_t count = 0;
   uint64_t errors = 0;
+  bool stale_logged = false;  // logged once when it goes stale, once when it comes back
 };
 
 // The projector_type spelling of Autoware's MapProjectorInfo for a map_projector_info.yaml.
@@ -121,9 +122,12 @@ class Node {
       take_poses();
       if (!take_camera()) setup_.runtime->prepare();  // idle: the pre-switch work that needs the session
       const auto now = Clock::now();
-      if (now - last_log > std::chrono::seconds(5)) {
+      log_stale(now, start);
+      if (now - last_log > std::chrono::seconds(10)) {
         last_log = now;
-        log_stale(now, start);
+        bool any_route = false;
+        for (const auto& r : routes_) any_route = any_route || r.count > 0;
+        if (!any_route) log(fmt::format("no route yet on {}", fmt::join(a_.topics.routes, " or ")));
       }
     }
     log(fmt::format("stopping: {} frames answered, {} superseded by newer frames before they ran", processed_, superseded_));
@@ -168,7 +172,7 @@ class Node {
     auto samples = in.reader->take();
     for (auto& s : samples) {
       const std::string source = fmt::format("{} sample {}", in.reader->ros_topic(), in.count++);
-      in.last = Clock::now();
+      came_back(in);
       try {
         handle(ros::decode<T>(s.cdr, source, messages_));
       } catch (const Error& e) {
@@ -231,7 +235,7 @@ class Node {
     const dds::RawSample& newest = samples.back();
     const std::string source = fmt::format("{} sample {}", camera_topic_, camera_.count);
     camera_.count += samples.size();
-    camera_.last = Clock::now();
+    came_back(camera_);
     runtime::CameraFrame frame;
     ros::Header header;
     try {
@@ -263,19 +267,26 @@ class Node {
     return true;
   }
 
+  // A sample arrived: note the time, and say so if the topic had been reported stale.
+  void came_back(Input& in) {
+    const auto now = Clock::now();
+    if (in.stale_logged)
+      log(fmt::format("{} is back after {:.1f} s", in.reader->ros_topic(), std::chrono::duration<double>(now - *in.last).count()));
+    in.stale_logged = false;
+    in.last = now;
+  }
+
+  // A needed topic that has been silent for stale_s is logged once (until it comes back).
   void log_stale(Clock::time_point now, Clock::time_point start) {
-    auto check = [&](const Input& in) {
-      if (!in.needed && !in.last) return;
-      const double age = std::chrono::duration<double>(now - in.last.value_or(start)).count();
-      if (age < a_.stale_s) return;
-      log(fmt::format("{} {} for {:.0f} s ({} publisher(s) matched)", in.last ? "nothing new on" : "no sample yet on",
-                      in.reader->ros_topic(), age, in.reader->publisher_count()));
-    };
-    bool any_route = false;
-    for (const auto& r : routes_) any_route = any_route || r.count > 0;
-    if (!any_route) log(fmt::format("no route yet on {}", fmt::join(a_.topics.routes, " or ")));
-    check(pose_);
-    check(camera_);
+    for (Input* in : {&pose_, &camera_}) {
+      if (in->stale_logged) continue;
+      const double age = std::chrono::duration<double>(now - in->last.value_or(start)).count();
+      if (age < a_.stale_s) continue;
+      in->stale_logged = true;
+      if (!in->last) in->last = start;
+      log(fmt::format("{} {} for {:.0f} s ({} publisher(s) matched)", in->count > 0 ? "nothing new on" : "no sample yet on",
+                      in->reader->ros_topic(), age, in->reader->publisher_count()));
+    }
   }
 
   const AutowareArgs& a_;
