@@ -3,6 +3,7 @@
 // report.html, the terminal summary, and the refusal of an exit table made for other files.
 
 #include "support/profiling_fixture.hpp"
+#include "support/source_tree.hpp"
 #include "support/run_command.hpp"
 
 #include <navee/ee/exit_table.hpp>
@@ -18,7 +19,6 @@
 namespace navee {
 namespace {
 
-const std::filesystem::path kSource = NAVEE_SOURCE_DIR;
 
 class DriveCommand : public ::testing::Test {
  protected:
@@ -40,11 +40,11 @@ class DriveCommand : public ::testing::Test {
                      "9,f.png,front,\n21,f.png,front,\n");
   }
   std::vector<std::string> args(const std::string& table) const {
-    return {"drive", "--map", (kSource / "data/maps/autoware_sample_map.osm").string(), "--route",
-            (kSource / "data/nav/autoware_sample_route.json").string(), "--trajectory",
-            (kSource / "data/nav/autoware_sample_drive.csv").string(), "--frames", (dir_ / "frames.csv").string(),
+    return {"drive", "--map", (test::source_dir() / "data/maps/autoware_sample_map.osm").string(), "--route",
+            (test::source_dir() / "data/nav/autoware_sample_route.json").string(), "--trajectory",
+            (test::source_dir() / "data/nav/autoware_sample_drive.csv").string(), "--frames", (dir_ / "frames.csv").string(),
             "--exit-table", table, "--model", model_, "--mmproj", mmproj_, "--out", (dir_ / "out").string(),
-            "--tasks", (kSource / "config/tasks").string(), "--fallbacks", (kSource / "config/fallbacks.yaml").string(),
+            "--tasks", (test::source_dir() / "config/tasks").string(), "--fallbacks", (test::source_dir() / "config/fallbacks.yaml").string(),
             "--threads", "2"};
   }
   test::TempDir dir_;

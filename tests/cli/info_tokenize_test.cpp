@@ -1,5 +1,6 @@
 // `navee tokenize` and `navee info` run as a user runs them: the built binary, through a shell.
 
+#include "support/fixture_paths.hpp"
 #include "support/run_command.hpp"
 #include "support/shared_data.hpp"
 
@@ -16,7 +17,7 @@
 
 namespace {
 
-constexpr const char* kTextModel = "fixtures/models/tiny-llava-text-f16.gguf";
+using navee::test::kTextModel;
 constexpr const char* kQ4KModel = "fixtures/models/tiny-llama-q4_k_m.gguf";
 constexpr const char* kMmproj = "fixtures/models/tiny-llava16-mmproj-f16.gguf";
 constexpr const char* kCases = "golden/tokenizer/llama2-spm-cases.json";
@@ -37,10 +38,6 @@ std::string ids_line(const std::vector<int32_t>& ids) {
   s += '\n';
   return s;
 }
-
-#define NAVEE_REQUIRE_BINARY()                                                                        \
-  ASSERT_TRUE(std::filesystem::exists(navee_binary()))                                                \
-      << navee_binary() << " is missing: build the navee command (target navee_cli) before this test"
 
 TEST(CliTokenize, EveryGoldenCaseGivesTheGoldenIds) {
   NAVEE_REQUIRE_SHARED(kTextModel);

@@ -20,7 +20,7 @@ namespace {
 
 const std::filesystem::path kBinary = test::navee_binary();
 
-int run_navee(const std::vector<std::string>& args) { return test::run_navee(args, test::Stderr::Drop).exit_code; }
+int navee_exit_code(const std::vector<std::string>& args) { return test::run_navee(args, test::Stderr::Drop).exit_code; }
 
 std::filesystem::path temp_output(const std::string& name) {
   return std::filesystem::path(::testing::TempDir()) / fmt::format("navee_quantize_test_{}", name);
@@ -50,7 +50,7 @@ void check_reproduces(const std::string& type, const std::string& fixture, int64
   const auto out = temp_output(fmt::format("{}.gguf", type));
   std::filesystem::remove(out);
   const std::string input = test::shared_path("fixtures/models/tiny-llama-f32.gguf").string();
-  ASSERT_EQ(run_navee({"quantize", input, out.string(), type}), 0);
+  ASSERT_EQ(navee_exit_code({"quantize", input, out.string(), type}), 0);
 
   const auto made = gguf::Reader::open(out);
   const auto reference = gguf::Reader::open(test::shared_path(fmt::format("fixtures/models/{}", fixture)));
@@ -89,8 +89,8 @@ TEST(QuantizeCommand, RefusesUnknownTypesAndMissingFiles) {
   const std::string input = test::shared_path("fixtures/models/tiny-llama-f32.gguf").string();
   const auto out = temp_output("refused.gguf");
   std::filesystem::remove(out);
-  EXPECT_NE(run_navee({"quantize", input, out.string(), "iq2_xxs"}), 0);
-  EXPECT_NE(run_navee({"quantize", "/nonexistent/model.gguf", out.string(), "q8_0"}), 0);
+  EXPECT_NE(navee_exit_code({"quantize", input, out.string(), "iq2_xxs"}), 0);
+  EXPECT_NE(navee_exit_code({"quantize", "/nonexistent/model.gguf", out.string(), "q8_0"}), 0);
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 

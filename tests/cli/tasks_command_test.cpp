@@ -1,5 +1,6 @@
 // `navee tasks check` and `navee tasks list` as a user runs them: the built binary, through a shell.
 
+#include "support/fixture_paths.hpp"
 #include "support/run_command.hpp"
 #include "support/shared_data.hpp"
 #include "support/temp_dir.hpp"
@@ -13,27 +14,19 @@
 
 namespace {
 
-constexpr const char* kTextModel = "fixtures/models/tiny-llava-text-f16.gguf";
+using navee::test::kTextModel;
 
 using navee::test::CommandResult;
 using navee::test::navee_binary;
+using navee::test::contains;
 using navee::test::run_navee;
-
-#define NAVEE_REQUIRE_BINARY()                                                                        \
-  ASSERT_TRUE(std::filesystem::exists(navee_binary()))                                                \
-      << navee_binary() << " is missing: build the navee command (target navee_cli) before this test"
+using navee::test::write_text;
 
 // This file is tests/cli/<name>.cpp: the project root is two folders up.
 std::string shipped_tasks_dir() {
   return (std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "config" / "tasks").string();
 }
 
-void write_file(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
-bool contains(const std::string& haystack, const std::string& needle) { return haystack.find(needle) != std::string::npos; }
 
 TEST(CliTasks, CheckTheShippedTasksUnderLlama2) {
   NAVEE_REQUIRE_SHARED(kTextModel);
@@ -57,7 +50,7 @@ TEST(CliTasks, CheckRefusesASharedFirstTokenAndListsEveryFailingTask) {
   NAVEE_REQUIRE_SHARED(kTextModel);
   NAVEE_REQUIRE_BINARY();
   navee::test::TempDir dir;
-  write_file(dir / "t.yaml",
+  write_text(dir / "t.yaml",
              "tasks:\n"
              "  - id: vehicle_kind\n"
              "    question: \"Car or carriage?\"\n"
@@ -80,7 +73,7 @@ TEST(CliTasks, CheckRefusesASharedFirstTokenAndListsEveryFailingTask) {
 TEST(CliTasks, CheckReportsALoadErrorWithFileAndLine) {
   NAVEE_REQUIRE_BINARY();
   navee::test::TempDir dir;
-  write_file(dir / "bad.yaml", "tasks:\n  - id: t\n    question: q\n    scoring: best\n    labels: [{name: a, answers: [A]}, {name: b, answers: [B]}]\n");
+  write_text(dir / "bad.yaml", "tasks:\n  - id: t\n    question: q\n    scoring: best\n    labels: [{name: a, answers: [A]}, {name: b, answers: [B]}]\n");
   const CommandResult r = run_navee({"tasks", "check", dir.path().string()});
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_TRUE(contains(r.out, (dir / "bad.yaml").string() + ":4:")) << r.out;

@@ -7,6 +7,7 @@
 #include <navee/gguf/reader.hpp>
 #include <navee/model/tokenizer.hpp>
 
+#include "support/fixture_paths.hpp"
 #include "support/shared_data.hpp"
 
 #include <gtest/gtest.h>
@@ -23,10 +24,10 @@ using navee::ScoringMode;
 using navee::TaskDefinition;
 using navee::Tokenizer;
 
-constexpr const char* kVocabModel = "fixtures/models/tiny-llava-text-f16.gguf";
+using navee::test::kTextModel;
 
 Tokenizer llama2_tokenizer() {
-  const auto file = navee::gguf::Reader::open(navee::test::shared_path(kVocabModel));
+  const auto file = navee::gguf::Reader::open(navee::test::shared_path(kTextModel));
   return Tokenizer::from_gguf(*file);
 }
 
@@ -62,7 +63,7 @@ TEST(ScoringModeNames, RoundTripAndRejectOthers) {
 // ---- tokenization of the forms (real vocabulary) ---------------------------------------------------
 
 TEST(TokenizeLabels, AnswersGetTheLeadingSpacePieceAndNoBos) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   const Tokenizer tok = llama2_tokenizer();
   const auto task = make_task({{"red", {"Red", "red"}}, {"yellow", {"Yellow"}}, {"green", {"Green"}}});
   const LabelForms forms = navee::tokenize_labels(task, tok);
@@ -81,7 +82,7 @@ TEST(TokenizeLabels, AnswersGetTheLeadingSpacePieceAndNoBos) {
 }
 
 TEST(TokenizeLabels, YesAndNoAreTheWellKnownLlama2Pieces) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   const Tokenizer tok = llama2_tokenizer();
   const LabelForms forms = navee::tokenize_labels(make_task({{"yes", {"Yes"}}, {"no", {"No"}}}), tok);
   // LLaMA-2's ids for "▁Yes" and "▁No", the tokens an assistant's answer starts with.
@@ -89,7 +90,7 @@ TEST(TokenizeLabels, YesAndNoAreTheWellKnownLlama2Pieces) {
 }
 
 TEST(TokenizeLabels, SharedFirstTokenAcrossLabelsIsRefusedWithAClearMessage) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   const Tokenizer tok = llama2_tokenizer();
   // "Car" and "Carriage" both start with the piece "▁Car".
   const auto task = make_task({{"car", {"Car"}}, {"carriage", {"Carriage"}}});
@@ -105,7 +106,7 @@ TEST(TokenizeLabels, SharedFirstTokenAcrossLabelsIsRefusedWithAClearMessage) {
 }
 
 TEST(TokenizeLabels, SequenceAndGenerateAcceptASharedFirstToken) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   const Tokenizer tok = llama2_tokenizer();
   for (const ScoringMode mode : {ScoringMode::Sequence, ScoringMode::Generate}) {
     const auto forms = navee::tokenize_labels(make_task({{"car", {"Car"}}, {"carriage", {"Carriage"}}}, mode), tok);
@@ -116,7 +117,7 @@ TEST(TokenizeLabels, SequenceAndGenerateAcceptASharedFirstToken) {
 }
 
 TEST(TokenizeLabels, FormsOfOneLabelSharingAFirstTokenAreScoredOnce) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   const Tokenizer tok = llama2_tokenizer();
   // "Reddish" starts with "▁Red" too: in first-token mode it is the same score as "Red".
   const auto task = make_task({{"red", {"Red", "Reddish", "red"}}, {"green", {"Green"}}});

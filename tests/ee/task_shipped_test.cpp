@@ -5,6 +5,7 @@
 #include <navee/gguf/reader.hpp>
 #include <navee/model/tokenizer.hpp>
 
+#include "support/fixture_paths.hpp"
 #include "support/shared_data.hpp"
 
 #include <gtest/gtest.h>
@@ -20,7 +21,7 @@ using navee::CropPolicy;
 using navee::ScoringMode;
 using navee::TaskDefinition;
 
-constexpr const char* kVocabModel = "fixtures/models/tiny-llava-text-f16.gguf";
+using navee::test::kTextModel;
 
 // This file is tests/ee/<name>.cpp: the project root is two folders up.
 std::filesystem::path shipped_tasks_dir() {
@@ -77,8 +78,8 @@ TEST(ShippedTasks, BoschAsksForTheLightStateOnTheGrownBox) {
 }
 
 TEST(ShippedTasks, EveryTaskPassesTheFirstTokenCheckUnderLlama2) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
-  const auto file = navee::gguf::Reader::open(navee::test::shared_path(kVocabModel));
+  NAVEE_REQUIRE_SHARED(kTextModel);
+  const auto file = navee::gguf::Reader::open(navee::test::shared_path(kTextModel));
   const navee::Tokenizer tok = navee::Tokenizer::from_gguf(*file);
   for (const auto& t : navee::load_tasks(shipped_tasks_dir())) {
     navee::LabelForms forms;

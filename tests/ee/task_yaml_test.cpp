@@ -19,11 +19,7 @@ using navee::CropPolicy;
 using navee::ScoringMode;
 using navee::TaskDefinition;
 
-std::filesystem::path write_file(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  return path;
-}
+using navee::test::write_text;
 
 // The error message of loading `path`, or a test failure when it loads.
 std::string load_error(const std::filesystem::path& path) {
@@ -54,7 +50,7 @@ class TaskYaml : public ::testing::Test {
   // Writes `text` as tasks.yaml and expects loading to fail with a message naming the file, `line` and
   // every one of `fragments`.
   void expect_error(const std::string& text, int line, const std::vector<std::string>& fragments) {
-    const auto path = write_file(dir / "tasks.yaml", text);
+    const auto path = write_text(dir / "tasks.yaml", text);
     const std::string message = load_error(path);
     const std::string where = line > 0 ? path.string() + ":" + std::to_string(line) + ":" : path.string();
     EXPECT_NE(message.find(where), std::string::npos) << "expected '" << where << "' in: " << message;
@@ -65,7 +61,7 @@ class TaskYaml : public ::testing::Test {
 // ---- what loads ---------------------------------------------------------------------------------------
 
 TEST_F(TaskYaml, EveryKeyIsRead) {
-  const auto path = write_file(dir / "tl.yaml",
+  const auto path = write_text(dir / "tl.yaml",
                                "# a comment\n"
                                "tasks:\n"
                                "  - id: traffic_light_state\n"
@@ -100,7 +96,7 @@ TEST_F(TaskYaml, EveryKeyIsRead) {
 }
 
 TEST_F(TaskYaml, OmittedKeysTakeTheDocumentedDefaults) {
-  const auto tasks = navee::load_tasks(write_file(dir / "a.yaml", minimal_task()));
+  const auto tasks = navee::load_tasks(write_text(dir / "a.yaml", minimal_task()));
   ASSERT_EQ(tasks.size(), 1u);
   const TaskDefinition& t = tasks[0];
   EXPECT_EQ(t.description, "");
@@ -114,7 +110,7 @@ TEST_F(TaskYaml, OmittedKeysTakeTheDocumentedDefaults) {
 }
 
 TEST_F(TaskYaml, CropShorthandAndBoxDefaults) {
-  const auto tasks = navee::load_tasks(write_file(dir / "a.yaml", minimal_task("a") + "    crop: box\n" +
+  const auto tasks = navee::load_tasks(write_text(dir / "a.yaml", minimal_task("a") + "    crop: box\n" +
                                                                       minimal_task("b").substr(7) + "    crop: frame\n" +
                                                                       minimal_task("c").substr(7) + "    crop: {mode: box}\n"));
   ASSERT_EQ(tasks.size(), 3u);
@@ -128,10 +124,10 @@ TEST_F(TaskYaml, CropShorthandAndBoxDefaults) {
 
 TEST_F(TaskYaml, AFolderReadsItsYamlFilesInNameOrder) {
   std::filesystem::create_directories(dir / "tasks");
-  write_file(dir / "tasks" / "b.yaml", minimal_task("from_b"));
-  write_file(dir / "tasks" / "a.yaml", minimal_task("from_a"));
-  write_file(dir / "tasks" / "notes.txt", "not a task file");
-  write_file(dir / "tasks" / "c.yaml.bak", "tasks: [broken");
+  write_text(dir / "tasks" / "b.yaml", minimal_task("from_b"));
+  write_text(dir / "tasks" / "a.yaml", minimal_task("from_a"));
+  write_text(dir / "tasks" / "notes.txt", "not a task file");
+  write_text(dir / "tasks" / "c.yaml.bak", "tasks: [broken");
   const auto tasks = navee::load_tasks(dir / "tasks");
   ASSERT_EQ(tasks.size(), 2u);
   EXPECT_EQ(tasks[0].id, "from_a");
@@ -140,8 +136,8 @@ TEST_F(TaskYaml, AFolderReadsItsYamlFilesInNameOrder) {
 
 TEST_F(TaskYaml, FilesAndFoldersTogether) {
   std::filesystem::create_directories(dir / "more");
-  write_file(dir / "more" / "x.yaml", minimal_task("x"));
-  const std::vector<std::filesystem::path> paths{write_file(dir / "first.yaml", minimal_task("first")), dir / "more"};
+  write_text(dir / "more" / "x.yaml", minimal_task("x"));
+  const std::vector<std::filesystem::path> paths{write_text(dir / "first.yaml", minimal_task("first")), dir / "more"};
   const auto tasks = navee::load_tasks(paths);
   ASSERT_EQ(tasks.size(), 2u);
   EXPECT_EQ(tasks[0].id, "first");
@@ -150,7 +146,7 @@ TEST_F(TaskYaml, FilesAndFoldersTogether) {
 }
 
 TEST_F(TaskYaml, FindTaskNamesTheKnownIds) {
-  const auto tasks = navee::load_tasks(write_file(dir / "a.yaml", minimal_task("alpha") + minimal_task("beta").substr(7)));
+  const auto tasks = navee::load_tasks(write_text(dir / "a.yaml", minimal_task("alpha") + minimal_task("beta").substr(7)));
   try {
     navee::find_task(tasks, "gamma");
     FAIL() << "expected an error";
@@ -223,8 +219,8 @@ TEST_F(TaskYaml, DuplicateTaskIdsInOneFile) {
 }
 
 TEST_F(TaskYaml, DuplicateTaskIdsAcrossFilesNameBothFiles) {
-  const auto a = write_file(dir / "a.yaml", minimal_task("same"));
-  const auto b = write_file(dir / "b.yaml", "# another file\n" + minimal_task("same"));
+  const auto a = write_text(dir / "a.yaml", minimal_task("same"));
+  const auto b = write_text(dir / "b.yaml", "# another file\n" + minimal_task("same"));
   const std::vector<std::filesystem::path> paths{a, b};
   try {
     navee::load_tasks(paths);
@@ -314,7 +310,7 @@ TEST_F(TaskYaml, GarbageNeverCrashes) {
       "tasks:\n  - id: t\n    question: q\n    labels: [{name: a, answers: A}, {name: b, answers: [B]}]\n",
       "tasks:\n  - id: t\n    question: q\n    labels: [a, b]\n", "? [complex, key]\n: 1\n", ""};
   for (size_t i = 0; i < inputs.size(); ++i) {
-    write_file(dir / "g.yaml", inputs[i]);
+    write_text(dir / "g.yaml", inputs[i]);
     EXPECT_THROW(navee::load_tasks(dir / "g.yaml"), navee::Error) << "input " << i;
   }
 }

@@ -48,7 +48,7 @@ TEST(MatmulIsa, SimdMatchesScalarForEveryType) {
       const int64_t cols = s.blocks * block_cols(type) + (dtype_info(type).block_elems == 1 ? 3 : 0);
       const auto data = test::random_weights(type, s.rows, cols, seed++);
       const WeightMatrix w{type, data.data(), s.rows, cols};
-      const auto x = test::random_floats(static_cast<size_t>(cols * s.n_tokens), seed++);
+      const auto x = test::random_normal_floats(static_cast<size_t>(cols * s.n_tokens), seed++);
       force_isa(Isa::Scalar);
       const auto ref = run_matmul(w, x, s.n_tokens, 1);
       double scale = 0.0;
@@ -78,7 +78,7 @@ TEST(MatmulIsa, ThreadCountsGiveIdenticalResults) {
       const int64_t rows = 67, cols = 2 * block_cols(type), n_tokens = 9;
       const auto data = test::random_weights(type, rows, cols, seed++);
       const WeightMatrix w{type, data.data(), rows, cols};
-      const auto x = test::random_floats(static_cast<size_t>(cols * n_tokens), seed++);
+      const auto x = test::random_normal_floats(static_cast<size_t>(cols * n_tokens), seed++);
       const auto one = run_matmul(w, x, n_tokens, 1);
       for (int threads : {2, 3}) {
         EXPECT_EQ(run_matmul(w, x, n_tokens, threads), one)
@@ -99,7 +99,7 @@ TEST(MatmulIsa, MatmulRowsEqualsTheSameRowsOfMatmul) {
       const int64_t rows = 17, cols = 2 * block_cols(type), n_tokens = 5;
       const auto data = test::random_weights(type, rows, cols, seed++);
       const WeightMatrix w{type, data.data(), rows, cols};
-      const auto x = test::random_floats(static_cast<size_t>(cols * n_tokens), seed++);
+      const auto x = test::random_normal_floats(static_cast<size_t>(cols * n_tokens), seed++);
       const auto full = run_matmul(w, x, n_tokens, 2);
       const std::vector<int32_t> ids = {16, 0, 3, 3, 9};
       const int64_t stride = 7;  // wider than the id list: the stride must be honoured

@@ -45,7 +45,7 @@ TEST(MatmulReference, ScalarMatchesDequantizedDotWithinActivationRounding) {
       const int64_t rows = 17, cols = blocks * blk, n_tokens = 5;
       const auto data = test::random_weights(type, rows, cols, seed++);
       const WeightMatrix w{type, data.data(), rows, cols};
-      const auto x = test::random_floats(static_cast<size_t>(cols * n_tokens), seed++);
+      const auto x = test::random_normal_floats(static_cast<size_t>(cols * n_tokens), seed++);
       std::vector<float> out(static_cast<size_t>(rows * n_tokens));
       matmul(w, x.data(), n_tokens, out.data(), rows, pool);
 

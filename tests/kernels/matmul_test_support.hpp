@@ -1,10 +1,13 @@
 #pragma once
-// Shared by the matmul tests: random weights of every supported type and the list of ISAs to compare.
+// Shared by the matmul tests: random weights of every supported type (the ISAs to compare and the ISA
+// guard: support/isa_guard.hpp).
 
 #include <navee/core/dtype.hpp>
 #include <navee/core/quant.hpp>
 #include <navee/kernels/cpu_features.hpp>
 #include <navee/kernels/matmul.hpp>
+
+#include "support/isa_guard.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -21,28 +24,8 @@ inline const std::vector<DType>& all_weight_types() {
   return types;
 }
 
-// Every SIMD path this CPU and build can run (the scalar path is the reference).
-inline std::vector<Isa> simd_isas() {
-  std::vector<Isa> out;
-  for (Isa isa : {Isa::Avx2, Isa::Avx512, Isa::Neon}) {
-    if (isa_supported(isa)) out.push_back(isa);
-  }
-  return out;
-}
-
-// Restores the ISA the process started with when a test ends, even on a failed assertion.
-class IsaGuard {
- public:
-  IsaGuard() : saved_(active_isa()) {}
-  ~IsaGuard() { force_isa(saved_); }
-  IsaGuard(const IsaGuard&) = delete;
-  IsaGuard& operator=(const IsaGuard&) = delete;
-
- private:
-  Isa saved_;
-};
-
-inline std::vector<float> random_floats(size_t n, uint32_t seed, float scale = 1.0f) {
+// Normally distributed (mean 0, standard deviation `scale`): activations and weights to quantize.
+inline std::vector<float> random_normal_floats(size_t n, uint32_t seed, float scale = 1.0f) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> dist(0.0f, scale);
   std::vector<float> v(n);
@@ -67,7 +50,7 @@ inline std::vector<size_t> half_fields(DType type) {
 inline std::vector<std::byte> random_weights(DType type, int64_t rows, int64_t cols, uint32_t seed) {
   const size_t row_bytes = dtype_row_bytes(type, cols);
   std::vector<std::byte> data(row_bytes * static_cast<size_t>(rows));
-  const auto f = random_floats(static_cast<size_t>(rows * cols), seed);
+  const auto f = random_normal_floats(static_cast<size_t>(rows * cols), seed);
   bool quantized = has_quantizer(type);
   for (int64_t r = 0; r < rows && quantized; ++r) {
     quantized = quantize_row(type, f.data() + r * cols, data.data() + static_cast<size_t>(r) * row_bytes, cols);

@@ -1,8 +1,8 @@
 #pragma once
-// Shared helpers of the ops/attention tests: the SIMD paths this machine can run, an RAII guard that
-// restores the active ISA, seeded random data and a relative-plus-absolute closeness check.
+// Shared helpers of the ops/attention tests: seeded random data and a relative-plus-absolute closeness
+// check (the SIMD paths this machine can run and the ISA guard: support/isa_guard.hpp).
 
-#include <navee/kernels/cpu_features.hpp>
+#include "support/isa_guard.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,26 +14,7 @@
 
 namespace navee::test {
 
-// Every non-scalar ISA supported here (empty on a CPU without any: the comparisons then have nothing to
-// compare, which the tests report).
-inline std::vector<Isa> simd_isas() {
-  std::vector<Isa> out;
-  for (Isa isa : {Isa::Avx2, Isa::Avx512, Isa::Neon})
-    if (isa_supported(isa)) out.push_back(isa);
-  return out;
-}
-
-class IsaGuard {
- public:
-  explicit IsaGuard(Isa isa) : saved_(active_isa()) { force_isa(isa); }
-  ~IsaGuard() { force_isa(saved_); }
-  IsaGuard(const IsaGuard&) = delete;
-  IsaGuard& operator=(const IsaGuard&) = delete;
-
- private:
-  Isa saved_;
-};
-
+// Uniform in [lo, hi).
 inline std::vector<float> random_floats(int64_t n, uint32_t seed, float lo = -3.0f, float hi = 3.0f) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> dist(lo, hi);

@@ -16,7 +16,7 @@ namespace navee {
 namespace {
 
 void expect_same_bytes(DType type, kernels::ActQuantFn fn, int64_t n, uint32_t seed, float scale) {
-  auto x = test::random_floats(static_cast<size_t>(n), seed, scale);
+  auto x = test::random_normal_floats(static_cast<size_t>(n), seed, scale);
   x[3] = 0.0f;
   if (n >= 64) std::fill(x.begin() + 32, x.begin() + 64, 0.0f);  // an all-zero block
   const size_t bytes = dtype_row_bytes(type, n);
@@ -40,7 +40,7 @@ TEST(VecDotActQuant, MatchesReferenceQuantizers) {
 }
 
 TEST(VecDotActQuant, RoundedFloatFormsEqualTheHalfFormats) {
-  const auto x = test::random_floats(999, 5, 10.0f);
+  const auto x = test::random_normal_floats(999, 5, 10.0f);
   std::vector<float> as_f32(x.size());
   std::vector<uint16_t> h(x.size());
   kernels::act_quant_f16_as_f32(x.data(), as_f32.data(), 999);

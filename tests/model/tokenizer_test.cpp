@@ -6,6 +6,7 @@
 #include <navee/gguf/writer.hpp>
 #include <navee/model/tokenizer.hpp>
 
+#include "support/fixture_paths.hpp"
 #include "support/shared_data.hpp"
 
 #include <gtest/gtest.h>
@@ -26,7 +27,7 @@ using navee::gguf::Array;
 using navee::gguf::Value;
 using navee::gguf::ValueType;
 
-constexpr const char* kVocabModel = "fixtures/models/tiny-llava-text-f16.gguf";
+using navee::test::kTextModel;
 constexpr const char* kCases = "golden/tokenizer/llama2-spm-cases.json";
 
 struct GoldenCase {
@@ -43,7 +44,7 @@ std::vector<GoldenCase> load_cases() {
 }
 
 Tokenizer llama2_tokenizer() {
-  const auto file = navee::gguf::Reader::open(navee::test::shared_path(kVocabModel));
+  const auto file = navee::gguf::Reader::open(navee::test::shared_path(kTextModel));
   return Tokenizer::from_gguf(*file);
 }
 
@@ -56,7 +57,7 @@ std::string describe(const std::vector<int32_t>& ids) {
 // ---- golden data on the real vocabulary --------------------------------------------------------------
 
 TEST(TokenizerGolden, EveryLlama2CaseMatchesWithBos) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   NAVEE_REQUIRE_SHARED(kCases);
   const Tokenizer tok = llama2_tokenizer();
   const auto cases = load_cases();
@@ -67,7 +68,7 @@ TEST(TokenizerGolden, EveryLlama2CaseMatchesWithBos) {
 }
 
 TEST(TokenizerGolden, WithoutBosIsTheSameIdsMinusTheFirst) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   NAVEE_REQUIRE_SHARED(kCases);
   const Tokenizer tok = llama2_tokenizer();
   for (const auto& c : load_cases()) {
@@ -77,7 +78,7 @@ TEST(TokenizerGolden, WithoutBosIsTheSameIdsMinusTheFirst) {
 }
 
 TEST(TokenizerGolden, DecodeOfEncodeGivesTheTextBack) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   NAVEE_REQUIRE_SHARED(kCases);
   const Tokenizer tok = llama2_tokenizer();
   // SentencePiece without normalisation is lossless on these texts: every byte is a piece or a byte token.
@@ -85,7 +86,7 @@ TEST(TokenizerGolden, DecodeOfEncodeGivesTheTextBack) {
 }
 
 TEST(TokenizerGolden, ModelFlagsAndSpecialIds) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   const Tokenizer tok = llama2_tokenizer();
   EXPECT_EQ(tok.n_vocab(), 32000);
   EXPECT_EQ(tok.bos_id(), 1);
@@ -104,7 +105,7 @@ TEST(TokenizerGolden, ModelFlagsAndSpecialIds) {
 }
 
 TEST(TokenizerGolden, EmptyTextIsJustBos) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   const Tokenizer tok = llama2_tokenizer();
   EXPECT_EQ(tok.encode(""), std::vector<int32_t>{1});
   EXPECT_TRUE(tok.encode("", {.add_bos = false, .add_space_prefix = true}).empty());
@@ -116,7 +117,7 @@ TEST(TokenizerGolden, EmptyTextIsJustBos) {
 int32_t byte_token(unsigned char b) { return 3 + b; }
 
 TEST(TokenizerGolden, ByteFallbackForEmojiCjkAndControlCharacters) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   const Tokenizer tok = llama2_tokenizer();
   // U+1F98C DEER is not a piece: its four UTF-8 bytes become byte tokens after the lone space piece.
   EXPECT_EQ(tok.encode("\xF0\x9F\xA6\x8C"),
@@ -131,7 +132,7 @@ TEST(TokenizerGolden, ByteFallbackForEmojiCjkAndControlCharacters) {
 }
 
 TEST(TokenizerGolden, InvalidUtf8NeitherCrashesNorLosesBytes) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   const Tokenizer tok = llama2_tokenizer();
   const std::vector<std::string> texts = {
       "\xFF\xFE" "abc def", "truncated \xE4", "\xE4" "ab", "lone \x80\x80 continuation",
@@ -148,7 +149,7 @@ TEST(TokenizerGolden, InvalidUtf8NeitherCrashesNorLosesBytes) {
 }
 
 TEST(TokenizerGolden, InvalidLeadByteSwallowsAFollowingSpaceMarkAsLlamaCppDoes) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   const Tokenizer tok = llama2_tokenizer();
   // 0xFF claims a 4-byte character, so it takes 0xFE and the first two bytes of the escaped space (U+2581),
   // and all of them fall back to byte tokens; the lone third byte follows. Same ids as llama.cpp.
@@ -158,7 +159,7 @@ TEST(TokenizerGolden, InvalidLeadByteSwallowsAFollowingSpaceMarkAsLlamaCppDoes) 
 }
 
 TEST(TokenizerGolden, DecodeDropsControlTokensAndStripsOnlyThePrefixSpace) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   const Tokenizer tok = llama2_tokenizer();
   const std::vector<int32_t> ids = {1, 15043, 3186, 2};  // <s> ▁Hello ▁world </s>
   EXPECT_EQ(tok.decode(ids), "Hello world");
@@ -170,7 +171,7 @@ TEST(TokenizerGolden, DecodeDropsControlTokensAndStripsOnlyThePrefixSpace) {
 }
 
 TEST(TokenizerGolden, NoSpacePrefixOption) {
-  NAVEE_REQUIRE_SHARED(kVocabModel);
+  NAVEE_REQUIRE_SHARED(kTextModel);
   const Tokenizer tok = llama2_tokenizer();
   // "Hello" without the leading space is a different piece than "▁Hello".
   const auto ids = tok.encode("Hello", {.add_bos = false, .add_space_prefix = false});

@@ -5,6 +5,7 @@
 #include <navee/nav/geometry.hpp>
 #include <navee/nav/osm_loader.hpp>
 
+#include "support/fixture_paths.hpp"
 #include "support/shared_data.hpp"
 
 #include <gtest/gtest.h>
@@ -20,8 +21,8 @@ namespace nav = navee::nav;
 
 namespace {
 
-const char* kAutoware = "fixtures/maps/autoware_sample_map.osm";
-const char* kLanelet2 = "fixtures/maps/lanelet2_mapping_example.osm";
+using navee::test::kAutowareMap;
+using navee::test::kLanelet2Map;
 
 // What the raw XML says, counted without the loader.
 struct RawCounts {
@@ -134,18 +135,18 @@ bool has_warning(const nav::LaneletMap& map, const std::string& kind, nav::Id id
 }  // namespace
 
 TEST(NavOsmLoader, AutowareCountsMatchRawXml) {
-  NAVEE_REQUIRE_SHARED(kAutoware);
-  expect_counts_match(navee::test::shared_path(kAutoware).string());
+  NAVEE_REQUIRE_SHARED(kAutowareMap);
+  expect_counts_match(navee::test::shared_path(kAutowareMap).string());
 }
 
 TEST(NavOsmLoader, Lanelet2ExampleCountsMatchRawXml) {
-  NAVEE_REQUIRE_SHARED(kLanelet2);
-  expect_counts_match(navee::test::shared_path(kLanelet2).string());
+  NAVEE_REQUIRE_SHARED(kLanelet2Map);
+  expect_counts_match(navee::test::shared_path(kLanelet2Map).string());
 }
 
 TEST(NavOsmLoader, AutowareSpotChecks) {
-  NAVEE_REQUIRE_SHARED(kAutoware);
-  const nav::LaneletMap map = nav::load_file(navee::test::shared_path(kAutoware));
+  NAVEE_REQUIRE_SHARED(kAutowareMap);
+  const nav::LaneletMap map = nav::load_file(navee::test::shared_path(kAutowareMap));
   // <node id="285" lat="35.90327302784" lon="139.9336616108"> local_x 3774.4814 local_y 73745.2383 ele 19.267
   const nav::Node& n = map.node(285);
   EXPECT_DOUBLE_EQ(n.x, 3774.4814);
@@ -194,8 +195,8 @@ TEST(NavOsmLoader, AutowareSpotChecks) {
 }
 
 TEST(NavOsmLoader, Lanelet2ExampleSpotChecks) {
-  NAVEE_REQUIRE_SHARED(kLanelet2);
-  const nav::LaneletMap map = nav::load_file(navee::test::shared_path(kLanelet2));
+  NAVEE_REQUIRE_SHARED(kLanelet2Map);
+  const nav::LaneletMap map = nav::load_file(navee::test::shared_path(kLanelet2Map));
   const nav::Lanelet& ll = map.lanelet(42973);  // road shared with bicycles and pedestrians, two-way
   EXPECT_EQ(ll.left_bound, 43226);
   EXPECT_EQ(ll.right_bound, 43196);
@@ -226,15 +227,15 @@ TEST(NavOsmLoader, Lanelet2ExampleSpotChecks) {
 }
 
 TEST(NavOsmLoader, CenterlinesArePlausibleOnBothMaps) {
-  NAVEE_REQUIRE_SHARED(kAutoware);
-  NAVEE_REQUIRE_SHARED(kLanelet2);
-  expect_plausible_centerlines(nav::load_file(navee::test::shared_path(kAutoware)));
-  expect_plausible_centerlines(nav::load_file(navee::test::shared_path(kLanelet2)));
+  NAVEE_REQUIRE_SHARED(kAutowareMap);
+  NAVEE_REQUIRE_SHARED(kLanelet2Map);
+  expect_plausible_centerlines(nav::load_file(navee::test::shared_path(kAutowareMap)));
+  expect_plausible_centerlines(nav::load_file(navee::test::shared_path(kLanelet2Map)));
 }
 
 TEST(NavOsmLoader, BufferLoadEqualsFileLoad) {
-  NAVEE_REQUIRE_SHARED(kAutoware);
-  const auto path = navee::test::shared_path(kAutoware).string();
+  NAVEE_REQUIRE_SHARED(kAutowareMap);
+  const auto path = navee::test::shared_path(kAutowareMap).string();
   const nav::LaneletMap a = nav::load_file(path);
   const nav::LaneletMap b = nav::load_buffer(read_text_file(path), {}, "sample");
   EXPECT_EQ(a.nodes.size(), b.nodes.size());

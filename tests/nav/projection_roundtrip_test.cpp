@@ -5,6 +5,7 @@
 #include <navee/nav/osm_loader.hpp>
 #include <navee/nav/projection.hpp>
 
+#include "support/fixture_paths.hpp"
 #include "support/shared_data.hpp"
 
 #include <GeographicLib/LocalCartesian.hpp>
@@ -17,8 +18,8 @@
 namespace nav = navee::nav;
 
 namespace {
-const char* kAutoware = "fixtures/maps/autoware_sample_map.osm";
-const char* kLanelet2 = "fixtures/maps/lanelet2_mapping_example.osm";
+using navee::test::kAutowareMap;
+using navee::test::kLanelet2Map;
 
 void expect_round_trip(const nav::Projector& p, const nav::GeoPoint& geo) {
   const auto xyz = p.forward(geo);
@@ -122,8 +123,8 @@ TEST(NavProjection, AgreesWithGeographicLib) {
 }
 
 TEST(NavProjection, AutowareLocalXYIsMgrs) {
-  NAVEE_REQUIRE_SHARED(kAutoware);
-  const nav::LaneletMap map = nav::load_file(navee::test::shared_path(kAutoware));
+  NAVEE_REQUIRE_SHARED(kAutowareMap);
+  const nav::LaneletMap map = nav::load_file(navee::test::shared_path(kAutowareMap));
   ASSERT_TRUE(map.nodes.front().geo.has_value());
   // The map's grid, from GeographicLib's MGRS of its first node (5 characters = the 100 km square).
   int zone = 0;
@@ -150,7 +151,7 @@ TEST(NavProjection, AutowareLocalXYIsMgrs) {
   nav::LoadOptions options;
   options.projector = info;
   options.prefer_local_xy = false;
-  const nav::LaneletMap projected = nav::load_file(navee::test::shared_path(kAutoware), options);
+  const nav::LaneletMap projected = nav::load_file(navee::test::shared_path(kAutowareMap), options);
   ASSERT_EQ(projected.nodes.size(), map.nodes.size());
   for (size_t i = 0; i < map.nodes.size(); ++i) {
     EXPECT_NEAR(projected.nodes[i].x, map.nodes[i].x, 0.05);
@@ -159,8 +160,8 @@ TEST(NavProjection, AutowareLocalXYIsMgrs) {
 }
 
 TEST(NavProjection, PlainLanelet2MapUsesUtmAboutTheOrigin) {
-  NAVEE_REQUIRE_SHARED(kLanelet2);
-  const auto path = navee::test::shared_path(kLanelet2);
+  NAVEE_REQUIRE_SHARED(kLanelet2Map);
+  const auto path = navee::test::shared_path(kLanelet2Map);
   const nav::LaneletMap first = nav::load_file(path);
   const nav::GeoPoint origin{49.0, 8.4, 0.0};
   nav::LoadOptions options;

@@ -11,7 +11,7 @@ namespace {
 
 using navee::nav::parse_trajectory_csv;
 
-std::string error_of(const std::string& text) {
+std::string trajectory_error(const std::string& text) {
   return navee::test::error_of([&] { parse_trajectory_csv(text, "drive.csv"); });
 }
 
@@ -35,19 +35,19 @@ TEST(ReplayTrajectoryCsv, ParsesWithAndWithoutSpeed) {
 }
 
 TEST(ReplayTrajectoryCsv, BadRowsNameTheLine) {
-  EXPECT_NE(error_of("t,x,y,yaw\n0,0,0,0\n1,0,north,0\n").find("drive.csv:3: column 'y': expected a finite number, got 'north'"),
+  EXPECT_NE(trajectory_error("t,x,y,yaw\n0,0,0,0\n1,0,north,0\n").find("drive.csv:3: column 'y': expected a finite number, got 'north'"),
             std::string::npos);
-  EXPECT_NE(error_of("t,x,y,yaw\n0,0,0\n").find("drive.csv:2: expected 4 comma-separated values"), std::string::npos);
-  EXPECT_NE(error_of("t,x,y,yaw\n0,0,0,0,1\n").find("drive.csv:2:"), std::string::npos);
-  EXPECT_NE(error_of("t,x,y,yaw\n2,0,0,0\n1,0,0,0\n").find("drive.csv:3: t=1 is before the previous row's t=2"),
+  EXPECT_NE(trajectory_error("t,x,y,yaw\n0,0,0\n").find("drive.csv:2: expected 4 comma-separated values"), std::string::npos);
+  EXPECT_NE(trajectory_error("t,x,y,yaw\n0,0,0,0,1\n").find("drive.csv:2:"), std::string::npos);
+  EXPECT_NE(trajectory_error("t,x,y,yaw\n2,0,0,0\n1,0,0,0\n").find("drive.csv:3: t=1 is before the previous row's t=2"),
             std::string::npos);
-  EXPECT_NE(error_of("t,x,y,yaw,speed\n0,0,0,0,-1\n").find("drive.csv:2: column 'speed'"), std::string::npos);
-  EXPECT_NE(error_of("t,x,y,yaw\n0,0,0,nan\n").find("drive.csv:2: column 'yaw'"), std::string::npos);
-  EXPECT_NE(error_of("time,x,y\n").find("drive.csv:1: expected the header row"), std::string::npos);
-  EXPECT_NE(error_of("0,0,0,0\n").find("drive.csv:1: expected the header row"), std::string::npos);
-  EXPECT_NE(error_of("").find("empty trajectory"), std::string::npos);
-  EXPECT_NE(error_of("t,x,y,yaw\n").find("no poses"), std::string::npos);
-  EXPECT_NE(error_of("t,x,y,yaw\n0,,0,0\n").find("drive.csv:2: column 'x'"), std::string::npos);
+  EXPECT_NE(trajectory_error("t,x,y,yaw,speed\n0,0,0,0,-1\n").find("drive.csv:2: column 'speed'"), std::string::npos);
+  EXPECT_NE(trajectory_error("t,x,y,yaw\n0,0,0,nan\n").find("drive.csv:2: column 'yaw'"), std::string::npos);
+  EXPECT_NE(trajectory_error("time,x,y\n").find("drive.csv:1: expected the header row"), std::string::npos);
+  EXPECT_NE(trajectory_error("0,0,0,0\n").find("drive.csv:1: expected the header row"), std::string::npos);
+  EXPECT_NE(trajectory_error("").find("empty trajectory"), std::string::npos);
+  EXPECT_NE(trajectory_error("t,x,y,yaw\n").find("no poses"), std::string::npos);
+  EXPECT_NE(trajectory_error("t,x,y,yaw\n0,,0,0\n").find("drive.csv:2: column 'x'"), std::string::npos);
   EXPECT_THROW(navee::nav::load_trajectory_csv("/nonexistent/drive.csv"), navee::Error);
 }
 

@@ -15,7 +15,7 @@ namespace {
 
 using navee::nav::parse_route_json;
 
-std::string error_of(const std::string& text) {
+std::string route_error(const std::string& text) {
   return navee::test::error_of([&] { parse_route_json(text, "r.json"); });
 }
 
@@ -30,14 +30,14 @@ TEST(RouteIo, ParsesWhatNavRouteWrites) {
 }
 
 TEST(RouteIo, ErrorsNameTheFileAndTheProblem) {
-  EXPECT_NE(error_of("{").find("r.json: invalid JSON"), std::string::npos);
-  EXPECT_NE(error_of("[1,2]").find("expected a JSON object"), std::string::npos);
-  EXPECT_NE(error_of("{}").find("missing key \"lanelets\""), std::string::npos);
-  EXPECT_NE(error_of(R"({"lanelets": 5})").find("expected an array"), std::string::npos);
-  EXPECT_NE(error_of(R"({"lanelets": []})").find("empty"), std::string::npos);
-  EXPECT_NE(error_of(R"({"lanelets": [1, "x"]})").find("\"lanelets\"[1]: expected a lanelet id"), std::string::npos);
-  EXPECT_NE(error_of(R"({"lanelets": [1, 2.5]})").find("\"lanelets\"[1]"), std::string::npos);
-  EXPECT_NE(error_of(R"({"lanelets": [1], "length_m": "far"})").find("length_m"), std::string::npos);
+  EXPECT_NE(route_error("{").find("r.json: invalid JSON"), std::string::npos);
+  EXPECT_NE(route_error("[1,2]").find("expected a JSON object"), std::string::npos);
+  EXPECT_NE(route_error("{}").find("missing key \"lanelets\""), std::string::npos);
+  EXPECT_NE(route_error(R"({"lanelets": 5})").find("expected an array"), std::string::npos);
+  EXPECT_NE(route_error(R"({"lanelets": []})").find("empty"), std::string::npos);
+  EXPECT_NE(route_error(R"({"lanelets": [1, "x"]})").find("\"lanelets\"[1]: expected a lanelet id"), std::string::npos);
+  EXPECT_NE(route_error(R"({"lanelets": [1, 2.5]})").find("\"lanelets\"[1]"), std::string::npos);
+  EXPECT_NE(route_error(R"({"lanelets": [1], "length_m": "far"})").find("length_m"), std::string::npos);
   EXPECT_THROW(navee::nav::load_route_json("/nonexistent/route.json"), navee::Error);
 }
 

@@ -6,6 +6,7 @@
 #include <navee/nav/osm_loader.hpp>
 #include <navee/nav/routing.hpp>
 
+#include "support/fixture_paths.hpp"
 #include "support/shared_data.hpp"
 
 #include <gtest/gtest.h>
@@ -17,8 +18,8 @@
 namespace nav = navee::nav;
 
 namespace {
-const char* kAutoware = "fixtures/maps/autoware_sample_map.osm";
-const char* kLanelet2 = "fixtures/maps/lanelet2_mapping_example.osm";
+using navee::test::kAutowareMap;
+using navee::test::kLanelet2Map;
 
 bool contains(std::span<const nav::Id> ids, nav::Id id) { return std::find(ids.begin(), ids.end(), id) != ids.end(); }
 
@@ -121,8 +122,8 @@ double route_cost(const nav::Route& r, double lane_change_cost) {
 }  // namespace
 
 TEST(NavRouting, AutowareSuccessorsMatchGeometry) {
-  NAVEE_REQUIRE_SHARED(kAutoware);
-  const auto map = nav::load_file(navee::test::shared_path(kAutoware));
+  NAVEE_REQUIRE_SHARED(kAutowareMap);
+  const auto map = nav::load_file(navee::test::shared_path(kAutowareMap));
   const nav::RoutingGraph g(map);
   expect_successors_match_geometry(map, g);
   // Crosswalks and road shoulders are not for routing cars.
@@ -137,15 +138,15 @@ TEST(NavRouting, AutowareSuccessorsMatchGeometry) {
 }
 
 TEST(NavRouting, Lanelet2ExampleSuccessorsMatchGeometry) {
-  NAVEE_REQUIRE_SHARED(kLanelet2);
-  const auto map = nav::load_file(navee::test::shared_path(kLanelet2));
+  NAVEE_REQUIRE_SHARED(kLanelet2Map);
+  const auto map = nav::load_file(navee::test::shared_path(kLanelet2Map));
   const nav::RoutingGraph g(map);
   expect_successors_match_geometry(map, g);
 }
 
 TEST(NavRouting, AutowareRouteThroughIntersections) {
-  NAVEE_REQUIRE_SHARED(kAutoware);
-  const auto map = nav::load_file(navee::test::shared_path(kAutoware));
+  NAVEE_REQUIRE_SHARED(kAutowareMap);
+  const auto map = nav::load_file(navee::test::shared_path(kAutowareMap));
   const nav::RoutingGraph g(map);
   // 125 -> 49 (straight through the first intersection) -> ... -> 16 (right turn) -> 10839.
   const auto route = g.shortest_route(125, 10839);
@@ -161,9 +162,9 @@ TEST(NavRouting, AutowareRouteThroughIntersections) {
 }
 
 TEST(NavRouting, ShortestRoutesAreOptimalOnBothMaps) {
-  NAVEE_REQUIRE_SHARED(kAutoware);
-  NAVEE_REQUIRE_SHARED(kLanelet2);
-  for (const char* rel : {kAutoware, kLanelet2}) {
+  NAVEE_REQUIRE_SHARED(kAutowareMap);
+  NAVEE_REQUIRE_SHARED(kLanelet2Map);
+  for (const char* rel : {kAutowareMap, kLanelet2Map}) {
     const auto map = nav::load_file(navee::test::shared_path(rel));
     const nav::RoutingGraph g(map);
     std::vector<nav::Id> ids;
@@ -194,8 +195,8 @@ TEST(NavRouting, ShortestRoutesAreOptimalOnBothMaps) {
 }
 
 TEST(NavRouting, Lanelet2ExampleLaneChanges) {
-  NAVEE_REQUIRE_SHARED(kLanelet2);
-  const auto map = nav::load_file(navee::test::shared_path(kLanelet2));
+  NAVEE_REQUIRE_SHARED(kLanelet2Map);
+  const auto map = nav::load_file(navee::test::shared_path(kLanelet2Map));
   const nav::RoutingGraph g(map);
   // Three parallel lanes 44962 | 44964 | 44966 separated by dashed lines.
   ASSERT_TRUE(g.left(44962).has_value());
@@ -229,8 +230,8 @@ TEST(NavRouting, Lanelet2ExampleLaneChanges) {
 }
 
 TEST(NavRouting, NoRouteAndBadIds) {
-  NAVEE_REQUIRE_SHARED(kAutoware);
-  const auto map = nav::load_file(navee::test::shared_path(kAutoware));
+  NAVEE_REQUIRE_SHARED(kAutowareMap);
+  const auto map = nav::load_file(navee::test::shared_path(kAutowareMap));
   const nav::RoutingGraph g(map);
   // 10839 is a dead end at the map's border.
   EXPECT_TRUE(g.successors(10839).empty());
@@ -247,8 +248,8 @@ TEST(NavRouting, NoRouteAndBadIds) {
 }
 
 TEST(NavRouting, RouteFromAutowareIds) {
-  NAVEE_REQUIRE_SHARED(kAutoware);
-  const auto map = nav::load_file(navee::test::shared_path(kAutoware));
+  NAVEE_REQUIRE_SHARED(kAutowareMap);
+  const auto map = nav::load_file(navee::test::shared_path(kAutowareMap));
   const nav::RoutingGraph g(map);
   const std::vector<nav::Id> ids{125, 49, 116, 9183};
   const nav::Route r = g.route_from_ids(ids);
@@ -266,8 +267,8 @@ TEST(NavRouting, RouteFromAutowareIds) {
 }
 
 TEST(NavRouting, RouteBetweenPoses) {
-  NAVEE_REQUIRE_SHARED(kAutoware);
-  const auto map = nav::load_file(navee::test::shared_path(kAutoware));
+  NAVEE_REQUIRE_SHARED(kAutowareMap);
+  const auto map = nav::load_file(navee::test::shared_path(kAutowareMap));
   const nav::RoutingGraph g(map);
   auto pose_on = [&](nav::Id id, bool reversed) {
     const auto& c = map.lanelet(id).centerline;

@@ -36,7 +36,7 @@ contexts:
 )";
 
 // The message of the error parse_scene_context_rules throws for `yaml` ("" when it does not throw).
-std::string error_of(const std::string& yaml) {
+std::string rules_error(const std::string& yaml) {
   return navee::test::error_of([&] { parse_scene_context_rules(yaml, "rules.yaml"); });
 }
 
@@ -138,7 +138,7 @@ TEST(SceneContextRules, ErrorsNameFileLineAndKey) {
       {"not a map", "- 1\n- 2\n", {"rules.yaml:1:", "expected a map"}},
   };
   for (const BadCase& c : cases) {
-    const std::string message = error_of(c.yaml);
+    const std::string message = rules_error(c.yaml);
     ASSERT_FALSE(message.empty()) << c.what << ": no error";
     for (const std::string& part : c.message_parts) {
       EXPECT_NE(message.find(part), std::string::npos) << c.what << ": '" << part << "' not in: " << message;

@@ -17,16 +17,16 @@ namespace {
 using namespace navee::runtime;
 using navee::test::error_of;
 
-std::vector<CameraFrame> parse(const std::string& text, const std::filesystem::path& base = "/drive") {
+std::vector<CameraFrame> parse_frames(const std::string& text, const std::filesystem::path& base = "/drive") {
   return parse_frames_csv(text, "frames.csv", base);
 }
 
-std::string parse_error(const std::string& text) {
-  return error_of([&] { parse(text); });
+std::string frames_error(const std::string& text) {
+  return error_of([&] { parse_frames(text); });
 }
 
 TEST(FramesCsv, TwoColumnsDefaultTheCamera) {
-  const auto frames = parse("t,image\n0.0,img/0.png\n0.1,img/1.png\n");
+  const auto frames = parse_frames("t,image\n0.0,img/0.png\n0.1,img/1.png\n");
   ASSERT_EQ(frames.size(), 2U);
   EXPECT_DOUBLE_EQ(frames[0].t_s, 0.0);
   EXPECT_DOUBLE_EQ(frames[1].t_s, 0.1);
@@ -37,7 +37,7 @@ TEST(FramesCsv, TwoColumnsDefaultTheCamera) {
 }
 
 TEST(FramesCsv, HeaderIsCaseInsensitiveAndCrlfCommentsAndBlankLinesAreSkipped) {
-  const auto frames = parse("\xEF\xBB\xBF# a drive\r\nT, Image ,CAMERA\r\n\r\n0.0,a.png,left\r\n# pause\r\n0.5,b.png,\r\n");
+  const auto frames = parse_frames("\xEF\xBB\xBF# a drive\r\nT, Image ,CAMERA\r\n\r\n0.0,a.png,left\r\n# pause\r\n0.5,b.png,\r\n");
   ASSERT_EQ(frames.size(), 2U);
   EXPECT_EQ(frames[0].camera, "left");
   EXPECT_EQ(frames[1].camera, "front") << "an empty camera cell means the default";
@@ -46,7 +46,7 @@ TEST(FramesCsv, HeaderIsCaseInsensitiveAndCrlfCommentsAndBlankLinesAreSkipped) {
 }
 
 TEST(FramesCsv, RoisParseIntoBoxes) {
-  const auto frames = parse(
+  const auto frames = parse_frames(
       "t,image,camera,rois\n"
       "0,a.png,front,traffic_light_state=412 88 18 44;pedestrian=100 150 30 80\n"
       "1,b.png,front,\n"
@@ -72,12 +72,12 @@ TEST(FramesCsv, RoisParseIntoBoxes) {
 }
 
 TEST(FramesCsv, ImagePathsResolveAgainstTheBaseDir) {
-  const auto frames = parse("t,image\n0,img/a.png\n1,/abs/b.png\n2,../c.jpg\n", "/data/drive1");
+  const auto frames = parse_frames("t,image\n0,img/a.png\n1,/abs/b.png\n2,../c.jpg\n", "/data/drive1");
   EXPECT_EQ(frames[0].image, std::filesystem::path("/data/drive1/img/a.png"));
   EXPECT_EQ(frames[1].image, std::filesystem::path("/abs/b.png"));
   EXPECT_EQ(frames[2].image, std::filesystem::path("/data/drive1/../c.jpg"));
   // Without a base the path stays relative (to the working directory).
-  EXPECT_EQ(parse("t,image\n0,img/a.png\n", "")[0].image, std::filesystem::path("img/a.png"));
+  EXPECT_EQ(parse_frames("t,image\n0,img/a.png\n", "")[0].image, std::filesystem::path("img/a.png"));
 }
 
 TEST(FramesCsv, LoadResolvesAgainstTheCsvFolder) {
@@ -92,18 +92,18 @@ TEST(FramesCsv, LoadResolvesAgainstTheCsvFolder) {
 }
 
 TEST(FramesCsv, HeaderErrors) {
-  std::string e = parse_error("# c\nt,x,y,yaw\n0,1,2,3\n");
+  std::string e = frames_error("# c\nt,x,y,yaw\n0,1,2,3\n");
   EXPECT_NE(e.find("frames.csv:2: expected the header row 't,image'"), std::string::npos) << e;
   EXPECT_NE(e.find("got 't,x,y,yaw'"), std::string::npos) << e;
-  e = parse_error("image,t\n");
+  e = frames_error("image,t\n");
   EXPECT_NE(e.find("frames.csv:1: expected the header row"), std::string::npos) << e;
-  e = parse_error("t,image,camera,rois,extra\n");
+  e = frames_error("t,image,camera,rois,extra\n");
   EXPECT_NE(e.find("frames.csv:1: expected the header row"), std::string::npos) << e;
-  e = parse_error("");
+  e = frames_error("");
   EXPECT_NE(e.find("frames.csv: empty frames CSV"), std::string::npos) << e;
-  e = parse_error("# only a comment\n\n");
+  e = frames_error("# only a comment\n\n");
   EXPECT_NE(e.find("frames.csv: empty frames CSV"), std::string::npos) << e;
-  e = parse_error("t,image\n");
+  e = frames_error("t,image\n");
   EXPECT_NE(e.find("frames.csv: the frames CSV has a header but no frames"), std::string::npos) << e;
 }
 
@@ -138,7 +138,7 @@ TEST(FramesCsv, RowErrorsNameLineAndColumn) {
        "frames.csv:2: column 'rois': entry 2 (q): expected width and height > 0 pixels, got 3 x -4"},
   };
   for (const Case& c : cases) {
-    const std::string e = parse_error(c.text);
+    const std::string e = frames_error(c.text);
     EXPECT_NE(e.find(c.expected), std::string::npos) << "input:\n" << c.text << "\nerror: " << e;
   }
 }

@@ -4,6 +4,7 @@
 // reproducible across runs and thread counts.
 
 #include "support/profiling_fixture.hpp"
+#include "support/source_tree.hpp"
 
 #include <navee/ee/model_identity.hpp>
 #include <navee/nav/osm_loader.hpp>
@@ -19,7 +20,6 @@
 namespace navee::runtime {
 namespace {
 
-const std::filesystem::path kSource = NAVEE_SOURCE_DIR;
 
 constexpr const char* kTasksYaml = R"(tasks:
   - id: traffic_light_state
@@ -56,9 +56,9 @@ class Drive : public ::testing::Test {
     for (const char* f : {test::kTextModel, test::kMmproj15, "fixtures/images/tile336.png"})
       if (!std::filesystem::exists(test::shared_path(f)))
         GTEST_SKIP() << "shared data not found: " << test::shared_path(f) << " (clone ../shared beside the project)";
-    map_ = std::make_unique<nav::LaneletMap>(nav::load_file(kSource / "data/maps/autoware_sample_map.osm"));
-    input_.route = nav::load_route_json(kSource / "data/nav/autoware_sample_route.json").lanelets;
-    input_.poses = nav::load_trajectory_csv(kSource / "data/nav/autoware_sample_drive.csv");
+    map_ = std::make_unique<nav::LaneletMap>(nav::load_file(test::source_dir() / "data/maps/autoware_sample_map.osm"));
+    input_.route = nav::load_route_json(test::source_dir() / "data/nav/autoware_sample_route.json").lanelets;
+    input_.poses = nav::load_trajectory_csv(test::source_dir() / "data/nav/autoware_sample_drive.csv");
     test::write_text(dir_ / "tasks.yaml", kTasksYaml);
     tasks_ = load_tasks(dir_ / "tasks.yaml");
     model_ = LlamaModel::load(test::shared_path(test::kTextModel));

@@ -38,18 +38,15 @@ const ContextTasks kShippedContexts = {
     {"open_road", {"vehicle", "animal"}},
 };
 
-FallbackConfig parse(const std::string& yaml, const fs::path& base = "/cfg") {
+FallbackConfig parse_fallbacks(const std::string& yaml, const fs::path& base = "/cfg") {
   return parse_fallback_config(yaml, "fb.yaml", base);
 }
 
-std::string parse_error(const std::string& yaml, const fs::path& base = "/cfg") {
-  return error_of([&] { parse(yaml, base); });
+std::string fallbacks_error(const std::string& yaml, const fs::path& base = "/cfg") {
+  return error_of([&] { parse_fallbacks(yaml, base); });
 }
 
-void write(const fs::path& file, const std::string& text) {
-  fs::create_directories(file.parent_path());
-  std::ofstream(file, std::ios::binary) << text;
-}
+using navee::test::write_text;
 
 TEST(FallbackConfig, ShippedFileLoadsToTheDocumentedDefaults) {
   const fs::path file = source_dir() / "config" / "fallbacks.yaml";
@@ -85,7 +82,7 @@ TEST(FallbackConfig, ShippedContextTasksMatchTheirContent) {
 TEST(FallbackConfig, EmptyDocumentGivesEveryDefault) {
   for (const std::string text : {"", "# only a comment\n", "\n\n"}) {
     SCOPED_TRACE(text);
-    const FallbackConfig c = parse(text);
+    const FallbackConfig c = parse_fallbacks(text);
     const FallbackConfig d;
     EXPECT_EQ(c.source, "fb.yaml");
     EXPECT_DOUBLE_EQ(c.pose_max_age_s, 0.5);
@@ -105,7 +102,7 @@ TEST(FallbackConfig, EmptyDocumentGivesEveryDefault) {
 }
 
 TEST(FallbackConfig, EveryKeyIsRead) {
-  const FallbackConfig c = parse(
+  const FallbackConfig c = parse_fallbacks(
       "stale_pose: {max_age_s: 0.25, action: table, table: cons-pose.yaml}\n"
       "stale_route: {max_age_s: 3, action: table, table: /abs/cons-route.yaml}\n"
       "missing_context: {tasks: [pedestrian, vehicle]}\n"
@@ -129,7 +126,7 @@ TEST(FallbackConfig, EveryKeyIsRead) {
 }
 
 TEST(FallbackConfig, ExplicitDefaultsAreAccepted) {
-  const FallbackConfig c = parse(
+  const FallbackConfig c = parse_fallbacks(
       "stale_pose: {action: full_depth}\n"
       "confidence: {tau: 1, step: 0}\n"
       "deadline: {start_late: run}\n"
@@ -143,8 +140,8 @@ TEST(FallbackConfig, ExplicitDefaultsAreAccepted) {
 
 TEST(FallbackConfig, RelativeContextsFileResolvesAgainstBaseDir) {
   const navee::test::TempDir dir;
-  write(dir / "maps/ctx.yaml", "contexts:\n  school_zone: [pedestrian]\n  open_road: [vehicle, animal]\n");
-  const FallbackConfig c = parse("missing_context:\n  contexts: maps/ctx.yaml\n  tasks: [vehicle]\n", dir.path());
+  write_text(dir / "maps/ctx.yaml", "contexts:\n  school_zone: [pedestrian]\n  open_road: [vehicle, animal]\n");
+  const FallbackConfig c = parse_fallbacks("missing_context:\n  contexts: maps/ctx.yaml\n  tasks: [vehicle]\n", dir.path());
   EXPECT_EQ(c.context_default_tasks,
             (ContextTasks{{"school_zone", {"pedestrian"}}, {"open_road", {"vehicle", "animal"}}}));
   EXPECT_EQ(c.default_tasks, std::vector<std::string>{"vehicle"});
@@ -152,8 +149,8 @@ TEST(FallbackConfig, RelativeContextsFileResolvesAgainstBaseDir) {
 
 TEST(FallbackConfig, LoadResolvesAgainstTheFilesFolder) {
   const navee::test::TempDir dir;
-  write(dir / "conf/ctx.yaml", "contexts:\n  crosswalk: [pedestrian, cyclist]\n");
-  write(dir / "conf/fallbacks.yaml",
+  write_text(dir / "conf/ctx.yaml", "contexts:\n  crosswalk: [pedestrian, cyclist]\n");
+  write_text(dir / "conf/fallbacks.yaml",
         "stale_pose:\n  action: table\n  table: exits-conservative.yaml\nmissing_context:\n  contexts: ctx.yaml\n");
   const FallbackConfig c = load_fallback_config(dir / "conf/fallbacks.yaml");
   EXPECT_EQ(c.source, (dir / "conf/fallbacks.yaml").string());
@@ -162,81 +159,81 @@ TEST(FallbackConfig, LoadResolvesAgainstTheFilesFolder) {
 }
 
 TEST(FallbackConfig, UnknownKeysNameLineAndTheAllowedKeys) {
-  EXPECT_EQ(parse_error("no_roi: skip\nstale_poses: {max_age_s: 1}\n"),
+  EXPECT_EQ(fallbacks_error("no_roi: skip\nstale_poses: {max_age_s: 1}\n"),
             "fb.yaml:2: stale_poses: unknown key (expected one of: stale_pose, stale_route, missing_context, "
             "confidence, deadline, no_roi)");
-  EXPECT_EQ(parse_error("stale_pose:\n  max_age_s: 1\n  max_age_ms: 1000\n"),
+  EXPECT_EQ(fallbacks_error("stale_pose:\n  max_age_s: 1\n  max_age_ms: 1000\n"),
             "fb.yaml:3: stale_pose.max_age_ms: unknown key (expected one of: max_age_s, action, table)");
-  EXPECT_EQ(parse_error("deadline:\n  queue: 2\n"),
+  EXPECT_EQ(fallbacks_error("deadline:\n  queue: 2\n"),
             "fb.yaml:2: deadline.queue: unknown key (expected one of: deadline_ms, queue_capacity, start_late)");
-  EXPECT_EQ(parse_error("confidence: {tau: 0.5, steps: 2}\n"),
+  EXPECT_EQ(fallbacks_error("confidence: {tau: 0.5, steps: 2}\n"),
             "fb.yaml:1: confidence.steps: unknown key (expected one of: tau, step)");
-  EXPECT_EQ(parse_error("missing_context:\n  task: [vehicle]\n"),
+  EXPECT_EQ(fallbacks_error("missing_context:\n  task: [vehicle]\n"),
             "fb.yaml:2: missing_context.task: unknown key (expected one of: contexts, tasks)");
 }
 
 TEST(FallbackConfig, NumbersAreChecked) {
-  EXPECT_EQ(parse_error("stale_pose:\n  max_age_s: -0.5\n"),
+  EXPECT_EQ(fallbacks_error("stale_pose:\n  max_age_s: -0.5\n"),
             "fb.yaml:2: stale_pose.max_age_s: expected a number >= 0, got -0.5");
-  EXPECT_EQ(parse_error("stale_route:\n  max_age_s: soon\n"),
+  EXPECT_EQ(fallbacks_error("stale_route:\n  max_age_s: soon\n"),
             "fb.yaml:2: stale_route.max_age_s: expected a number >= 0, got 'soon'");
-  EXPECT_EQ(parse_error("confidence:\n  tau: 1.5\n"),
+  EXPECT_EQ(fallbacks_error("confidence:\n  tau: 1.5\n"),
             "fb.yaml:2: confidence.tau: expected a probability in [0, 1], got 1.5");
-  EXPECT_EQ(parse_error("confidence:\n  tau: 0.5\n  step: 1.5\n"),
+  EXPECT_EQ(fallbacks_error("confidence:\n  tau: 0.5\n  step: 1.5\n"),
             "fb.yaml:3: confidence.step: expected a whole number >= 0, got 1.5");
-  EXPECT_EQ(parse_error("deadline:\n  queue_capacity: 0\n"),
+  EXPECT_EQ(fallbacks_error("deadline:\n  queue_capacity: 0\n"),
             "fb.yaml:2: deadline.queue_capacity: expected a whole number >= 1, got 0");
-  EXPECT_EQ(parse_error("deadline:\n  queue_capacity: 1e20\n"),
+  EXPECT_EQ(fallbacks_error("deadline:\n  queue_capacity: 1e20\n"),
             "fb.yaml:2: deadline.queue_capacity: expected a whole number >= 1, got 1e20");
-  EXPECT_EQ(parse_error("deadline:\n  deadline_ms: -1\n"),
+  EXPECT_EQ(fallbacks_error("deadline:\n  deadline_ms: -1\n"),
             "fb.yaml:2: deadline.deadline_ms: expected a number >= 0, got -1");
-  EXPECT_EQ(parse_error("deadline:\n  deadline_ms: .nan\n"),
+  EXPECT_EQ(fallbacks_error("deadline:\n  deadline_ms: .nan\n"),
             "fb.yaml:2: deadline.deadline_ms: expected a number >= 0, got nan");
 }
 
 TEST(FallbackConfig, ActionsAreChecked) {
-  EXPECT_EQ(parse_error("stale_pose:\n  action: sometimes\n"),
+  EXPECT_EQ(fallbacks_error("stale_pose:\n  action: sometimes\n"),
             "fb.yaml:2: stale_pose.action: expected full_depth | table, got 'sometimes'");
-  EXPECT_EQ(parse_error("stale_route:\n  max_age_s: 1\n  action: table\n"),
+  EXPECT_EQ(fallbacks_error("stale_route:\n  max_age_s: 1\n  action: table\n"),
             "fb.yaml:2: stale_route.table: action: table needs `table: FILE` (a conservative exit table)");
-  EXPECT_EQ(parse_error("stale_pose:\n  action: full_depth\n  table: exits-conservative.yaml\n"),
+  EXPECT_EQ(fallbacks_error("stale_pose:\n  action: full_depth\n  table: exits-conservative.yaml\n"),
             "fb.yaml:3: stale_pose.table: given, but action is full_depth (set action: table)");
-  EXPECT_EQ(parse_error("stale_pose:\n  table: exits-conservative.yaml\n"),
+  EXPECT_EQ(fallbacks_error("stale_pose:\n  table: exits-conservative.yaml\n"),
             "fb.yaml:2: stale_pose.table: given, but action is full_depth (set action: table)")
       << "action absent is full_depth";
-  EXPECT_EQ(parse_error("stale_pose:\n  action: table\n  table: ''\n"),
+  EXPECT_EQ(fallbacks_error("stale_pose:\n  action: table\n  table: ''\n"),
             "fb.yaml:3: stale_pose.table: expected a file path");
-  EXPECT_EQ(parse_error("deadline:\n  start_late: later\n"),
+  EXPECT_EQ(fallbacks_error("deadline:\n  start_late: later\n"),
             "fb.yaml:2: deadline.start_late: expected run | drop, got 'later'");
-  EXPECT_EQ(parse_error("no_roi: crop\n"), "fb.yaml:1: no_roi: expected full_depth | skip, got 'crop'");
-  EXPECT_EQ(parse_error("stale_pose: full_depth\n"), "fb.yaml:1: stale_pose: expected a mapping");
+  EXPECT_EQ(fallbacks_error("no_roi: crop\n"), "fb.yaml:1: no_roi: expected full_depth | skip, got 'crop'");
+  EXPECT_EQ(fallbacks_error("stale_pose: full_depth\n"), "fb.yaml:1: stale_pose: expected a mapping");
 }
 
 TEST(FallbackConfig, TaskListsAreChecked) {
-  EXPECT_EQ(parse_error("missing_context:\n  tasks: [vehicle, pedestrian, vehicle]\n"),
+  EXPECT_EQ(fallbacks_error("missing_context:\n  tasks: [vehicle, pedestrian, vehicle]\n"),
             "fb.yaml:2: missing_context.tasks: task 'vehicle' is listed twice");
-  EXPECT_EQ(parse_error("missing_context:\n  tasks: vehicle\n"),
+  EXPECT_EQ(fallbacks_error("missing_context:\n  tasks: vehicle\n"),
             "fb.yaml:2: missing_context.tasks: expected a list of task ids");
-  EXPECT_EQ(parse_error("missing_context:\n  tasks:\n    - vehicle\n    - [cyclist]\n"),
+  EXPECT_EQ(fallbacks_error("missing_context:\n  tasks:\n    - vehicle\n    - [cyclist]\n"),
             "fb.yaml:4: missing_context.tasks: expected a task id");
 }
 
 TEST(FallbackConfig, MissingContextsFileNamesTheKeyAndThePath) {
   const navee::test::TempDir dir;
-  const std::string e = parse_error("missing_context:\n  contexts: nowhere.yaml\n", dir.path());
+  const std::string e = fallbacks_error("missing_context:\n  contexts: nowhere.yaml\n", dir.path());
   EXPECT_EQ(e, "fb.yaml:2: missing_context.contexts: cannot open " + (dir / "nowhere.yaml").string() +
                    " (the scene context -> tasks map)");
 }
 
 TEST(FallbackConfig, ContextsFileErrorsNameThatFile) {
   const navee::test::TempDir dir;
-  write(dir / "ctx.yaml", "contexts:\n  crosswalk: [pedestrian, pedestrian]\n");
-  EXPECT_EQ(parse_error("missing_context: {contexts: ctx.yaml}\n", dir.path()),
+  write_text(dir / "ctx.yaml", "contexts:\n  crosswalk: [pedestrian, pedestrian]\n");
+  EXPECT_EQ(fallbacks_error("missing_context: {contexts: ctx.yaml}\n", dir.path()),
             (dir / "ctx.yaml").string() + ":2: contexts.crosswalk: task 'pedestrian' is listed twice");
-  write(dir / "ctx2.yaml", "contexts: [crosswalk]\n");
+  write_text(dir / "ctx2.yaml", "contexts: [crosswalk]\n");
   EXPECT_EQ(error_of([&] { load_context_tasks(dir / "ctx2.yaml"); }),
             (dir / "ctx2.yaml").string() + ":1: contexts: expected a mapping of scene context -> task list");
-  write(dir / "ctx3.yaml", "contexts: {crosswalk: [pedestrian]}\nzones: {}\n");
+  write_text(dir / "ctx3.yaml", "contexts: {crosswalk: [pedestrian]}\nzones: {}\n");
   EXPECT_EQ(error_of([&] { load_context_tasks(dir / "ctx3.yaml"); }),
             (dir / "ctx3.yaml").string() + ":2: zones: unknown key (expected one of: contexts)");
   EXPECT_EQ(error_of([&] { load_context_tasks(dir / "none.yaml"); }),
@@ -244,7 +241,7 @@ TEST(FallbackConfig, ContextsFileErrorsNameThatFile) {
 }
 
 TEST(FallbackConfig, MalformedYamlNamesSourceAndLine) {
-  const std::string e = parse_error("stale_pose:\n  max_age_s: [1, 2\n");
+  const std::string e = fallbacks_error("stale_pose:\n  max_age_s: [1, 2\n");
   EXPECT_EQ(e.rfind("fb.yaml:", 0), 0U) << e;
   EXPECT_EQ(error_of([] { load_fallback_config("/nonexistent/navee/fallbacks.yaml"); }),
             "/nonexistent/navee/fallbacks.yaml: cannot open (fallback configuration)");

@@ -1,6 +1,7 @@
 #pragma once
 // Small profiling set-ups on the tiny LLaVA fixtures: task YAML and manifests written into a temp dir.
 
+#include "support/fixture_paths.hpp"
 #include "support/shared_data.hpp"
 #include "support/temp_dir.hpp"
 
@@ -10,9 +11,6 @@
 #include <vector>
 
 namespace navee::test {
-
-inline constexpr const char* kTextModel = "fixtures/models/tiny-llava-text-f16.gguf";
-inline constexpr const char* kMmproj15 = "fixtures/models/tiny-llava15-mmproj-f16.gguf";
 
 // Three tasks, one per scoring mode; `light` crops to the record's box.
 inline constexpr const char* kProfilerTasksYaml = R"(tasks:
@@ -37,11 +35,6 @@ inline constexpr const char* kProfilerTasksYaml = R"(tasks:
     scoring: generate
     max_answer_tokens: 3
 )";
-
-inline void write_text(const std::filesystem::path& p, const std::string& text) {
-  std::ofstream f(p, std::ios::binary);
-  f << text;
-}
 
 // `n` records over the fixture images, cycling tasks; consecutive records share an image so that the
 // profiler's prefix reuse is exercised.

@@ -50,4 +50,12 @@ inline CommandResult run_navee(const std::vector<std::string>& args, Stderr err 
   return run_program(navee_binary(), args, err);
 }
 
+// Whether a command's output (or any text) contains `part`.
+inline bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
 }  // namespace navee::test
+
+// Fails the current test when bin/navee is not built.
+#define NAVEE_REQUIRE_BINARY()                                                                        \
+  ASSERT_TRUE(std::filesystem::exists(::navee::test::navee_binary()))                                 \
+      << ::navee::test::navee_binary() << " is missing: build the navee command (target navee_cli) before this test"

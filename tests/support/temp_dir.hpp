@@ -1,9 +1,10 @@
 #pragma once
-// A scratch directory removed when the test ends.
+// A scratch directory removed when the test ends, and writing a file there.
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <string>
 
@@ -31,5 +32,12 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+// Writes `text` to `path` (creating its folder), returns `path`.
+inline std::filesystem::path write_text(const std::filesystem::path& path, const std::string& text) {
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
 
 }  // namespace navee::test
