@@ -12,13 +12,20 @@ endif()
 include(GoogleTest)
 
 set(NAVEE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Fixtures and golden data (../shared)")
-option(NAVEE_UNITY_TESTS "Compile each test area's files in batches (faster builds)" OFF)
+# Global switch for the areas that opt in with UNITY (see navee_test_area): OFF compiles every test file
+# on its own, e.g. to check that each file includes what it uses.
+option(NAVEE_UNITY_TESTS "Compile the opted-in test areas' files in batches (faster builds)" ON)
+# Files per batch; 0 puts a whole area into one batch (a quick check that no two files of an area clash).
+set(NAVEE_UNITY_BATCH_SIZE 8 CACHE STRING "Test files per unity batch (0: one batch per area)")
 
 # Every test executable of a parser or kernel area: what the sanitizer build runs.
 add_custom_target(navee_tests_parser_kernels)
 
+# navee_test_area(<area> LIBS <lib>... [LABELS <label>...] [UNITY])
+# UNITY: the area's files compile in batches (needs file-local names that do not clash across the area's
+# files: shared helpers live in tests/support/, file-specific ones get file-specific names).
 function(navee_test_area area)
-  cmake_parse_arguments(ARG "" "" "LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "UNITY" "" "LIBS;LABELS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(NOT srcs)
     return()
@@ -37,7 +44,11 @@ function(navee_test_area area)
   target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1>)
   # Test files compile in batches (one translation unit per batch): GoogleTest, JSON and fmt are parsed
   # and instantiated once per batch instead of once per file, which is most of a test file's build time.
-  set_target_properties(${target} PROPERTIES UNITY_BUILD ${NAVEE_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 8)
+  # Files with per-ISA flags (navee_isa_sources sets their COMPILE_OPTIONS) stay out of the batches:
+  # CMake compiles a file with its own COMPILE_OPTIONS on its own.
+  if(ARG_UNITY AND NAVEE_UNITY_TESTS)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${NAVEE_UNITY_BATCH_SIZE})
+  endif()
   # One label per test, the area's name (a list here would be split into separate properties).
   gtest_discover_tests(${target} PROPERTIES LABELS ${area} DISCOVERY_TIMEOUT 120)
   if("parser" IN_LIST ARG_LABELS OR "kernels" IN_LIST ARG_LABELS)
@@ -45,23 +56,27 @@ function(navee_test_area area)
   endif()
 endfunction()
 
-navee_test_area(core LIBS navee_core LABELS "parser;kernels")
-navee_test_area(kernels LIBS navee_kernels LABELS kernels)
+navee_test_area(core LIBS navee_core LABELS "parser;kernels" UNITY)
+navee_test_area(kernels LIBS navee_kernels LABELS kernels UNITY)
 if(NOT NAVEE_KERNELS_ONLY)
-  navee_test_area(gguf LIBS navee_gguf LABELS parser)
+  navee_test_area(gguf LIBS navee_gguf LABELS parser UNITY)
   # Block formats against golden/dequant and the fixture files (needs the GGUF reader).
-  navee_test_area(quant LIBS navee_gguf LABELS "parser;kernels")
-  navee_test_area(model LIBS navee_model)
-  navee_test_area(nav LIBS navee_nav LABELS parser)
+  navee_test_area(quant LIBS navee_gguf LABELS "parser;kernels" UNITY)
+  navee_test_area(model LIBS navee_model UNITY)
+  navee_test_area(nav LIBS navee_nav LABELS parser UNITY)
+  # io and ros: not unity yet (files are being added there); they can opt in with UNITY later.
   navee_test_area(io LIBS navee_io LABELS parser)
-  navee_test_area(vision LIBS navee_model navee_io)
-  navee_test_area(ee LIBS navee_ee)
-  navee_test_area(runtime LIBS navee_runtime)
+  navee_test_area(vision LIBS navee_model navee_io UNITY)
+  navee_test_area(ee LIBS navee_ee UNITY)
+  navee_test_area(runtime LIBS navee_runtime UNITY)
   navee_test_area(ros LIBS navee_ros LABELS parser)
   if(TARGET navee_dds)
     navee_test_area(dds LIBS navee_dds)
   endif()
-  navee_test_area(cli LIBS navee)
+  navee_test_area(cli LIBS navee UNITY)
+  # In flux (the Autoware node's tests are being written; its kSource clashes with drive_command_test's):
+  # compiled on its own, opt in later.
+  set_source_files_properties(cli/autoware_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
   if(TARGET navee_test_cli AND TARGET navee_cli)
     add_dependencies(navee_test_cli navee_cli)  # the CLI tests run bin/navee
     # ... and the generators of the demo's models and frames (tests/cli/demo_scenes_test.cpp, demo_drive_test.cpp)
