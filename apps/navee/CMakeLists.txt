@@ -7,6 +7,17 @@ target_include_directories(navee_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(yaml-cpp REQUIRED)
 target_link_libraries(navee_cli PRIVATE navee CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp)
 navee_warnings(navee_cli)
+# The command's files compile in batches of six (one translation unit each): CLI11, JSON, YAML and fmt
+# are parsed once per batch. Off with -DNAVEE_UNITY_APP=OFF (e.g. to check each file's own includes).
+option(NAVEE_UNITY_APP "Compile the navee command's files in batches (faster builds)" ON)
+if(NAVEE_UNITY_APP)
+  set_target_properties(navee_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
+  # In flux (being reworked for the Autoware and dataset commands): compiled on their own; opt in later.
+  file(GLOB navee_cli_in_flux CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dataset_command.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/drive_command.cpp ${CMAKE_CURRENT_SOURCE_DIR}/drive_output.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/runtime_setup.cpp ${CMAKE_CURRENT_SOURCE_DIR}/autoware*.cpp)
+  set_source_files_properties(${navee_cli_in_flux} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+endif()
 if(TARGET navee_dds)
   target_link_libraries(navee_cli PRIVATE navee_dds)  # navee autoware
 endif()
