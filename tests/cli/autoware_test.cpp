@@ -185,6 +185,23 @@ TEST_F(Autoware, NodeFollowsThePlayedDriveAndAnswersLikeTheBagReplay) {
                       runtime::load_frames_jsonl(dir_ / "live/frames.jsonl"), "live vs bag");
 }
 
+TEST_F(Autoware, NodeLogsMissingTopicsAndStopsCleanlyOnSigterm) {
+  NAVEE_REQUIRE_BINARY();
+  if (!std::filesystem::exists(kBin / "navee-ros-play")) GTEST_SKIP() << "built without Cyclone DDS";
+  const int domain = test::use_loopback_domain();
+  // Nobody publishes: the node says what it waits for; SIGTERM after 4 s ends it with its outputs written.
+  const auto r = test::run_program(
+      "timeout", with({"--preserve-status", "-s", "TERM", "4", test::navee_binary().string(), "autoware", "--map-dir",
+                       (dir_ / "map").string(), "--domain", std::to_string(domain), "--stale-s", "1"},
+                      runtime_args((dir_ / "idle").string())));
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_TRUE(test::contains(r.out, "no sample yet on /localization/kinematic_state")) << r.out;
+  EXPECT_TRUE(test::contains(r.out, "0 publisher(s) matched")) << r.out;
+  EXPECT_TRUE(test::contains(r.out, "no sample yet on /sensing/camera/traffic_light/image_raw")) << r.out;
+  EXPECT_TRUE(test::contains(r.out, "stopping: 0 frames answered")) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "idle/report.html")) << r.out;
+}
+
 TEST_F(Autoware, NodeRefusesAMapFolderWithoutItsFiles) {
   NAVEE_REQUIRE_BINARY();
   std::filesystem::remove(dir_ / "map/map_projector_info.yaml");
