@@ -52,6 +52,26 @@ if(NOT NAVEE_KERNELS_ONLY)
   navee_module(navee_io io)
   target_link_libraries(navee_io PUBLIC navee_core PRIVATE JPEG::JPEG PNG::PNG yaml-cpp nlohmann_json::nlohmann_json
                                                           OpenSSL::Crypto)
+  # Waymo Open Dataset frames: C++ generated at build time by protoc from the vendored, trimmed protos
+  # (third_party/waymo_open_dataset/README.md), protobuf-lite, in a library of its own so that navee's
+  # warning flags stay off generated code; only src/io/waymo_frame.cpp includes its headers.
+  find_package(Protobuf REQUIRED)
+  set(waymo_proto_root ${PROJECT_SOURCE_DIR}/third_party/waymo_open_dataset/src)
+  set(waymo_proto_out ${CMAKE_CURRENT_BINARY_DIR}/waymo_proto)
+  set(waymo_proto_srcs)
+  foreach(proto dataset label)
+    set(generated ${waymo_proto_out}/waymo_open_dataset/${proto}.pb)
+    add_custom_command(OUTPUT ${generated}.cc ${generated}.h
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${waymo_proto_out}
+      COMMAND protobuf::protoc --cpp_out=${waymo_proto_out} -I ${waymo_proto_root} ${waymo_proto_root}/waymo_open_dataset/${proto}.proto
+      DEPENDS ${waymo_proto_root}/waymo_open_dataset/${proto}.proto protobuf::protoc
+      COMMENT "protoc: waymo_open_dataset/${proto}.proto" VERBATIM)
+    list(APPEND waymo_proto_srcs ${generated}.cc ${generated}.h)
+  endforeach()
+  add_library(navee_waymo_proto STATIC ${waymo_proto_srcs})
+  target_include_directories(navee_waymo_proto SYSTEM PUBLIC ${waymo_proto_out})
+  target_link_libraries(navee_waymo_proto PUBLIC protobuf::libprotobuf-lite)
+  target_link_libraries(navee_io PRIVATE navee_waymo_proto)
 
   # Nav-EE: tasks, profiling, exit selection, exit latency, reports.
   navee_module(navee_ee ee)

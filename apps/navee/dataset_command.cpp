@@ -1,4 +1,4 @@
-// `navee dataset import coco|bosch|csv` and `navee dataset check`: labelled datasets into navee's JSONL
+// `navee dataset import coco|bosch|csv|waymo` and `navee dataset check`: labelled datasets into navee's JSONL
 // manifest (docs/datasets.md), and what a manifest holds. Summaries go to stdout, problems to stderr.
 // With --strict, any problem makes the command fail (and an import writes nothing); without it, unusable
 // entries are listed, counted and left out.
@@ -6,6 +6,7 @@
 #include "commands.hpp"
 
 #include <navee/core/error.hpp>
+#include <navee/core/progress.hpp>
 #include <navee/ee/task.hpp>
 #include <navee/io/dataset_import.hpp>
 #include <navee/io/manifest.hpp>
@@ -15,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
@@ -80,17 +82,58 @@ void report_problems(const Manifest& m) {
   if (!m.problems.empty()) std::fprintf(stderr, "%s", format_problems(m.problems, 50).c_str());
 }
 
-void finish_import(const Manifest& m, const ImportArgs& a, std::string_view what) {
+// `source` names what was read (default: the manifest's path), `entries` what lines_read counts.
+void finish_import(const Manifest& m, const ImportArgs& a, std::string_view what, std::string source = {},
+                   std::string_view entry = "entry", std::string_view entries = "entries") {
+  if (source.empty()) source = m.path.string();
   report_problems(m);
   if (a.strict && !m.problems.empty()) {
-    fail("{}: {} (--strict): {} not written", m.path.string(), count(m.problems.size(), "problem"), a.out);
+    fail("{}: {} (--strict): {} not written", source, count(m.problems.size(), "problem"), a.out);
   }
-  if (m.records.empty()) fail("{}: no usable records, {} not written", m.path.string(), a.out);
+  if (m.records.empty()) fail("{}: no usable records, {} not written", source, a.out);
   write_manifest(a.out, m.records);
   std::printf("%s", fmt::format("wrote {} to {} ({} from {}: {} read, {})\n", count(m.records.size(), "record"), a.out, what,
-                                m.path.string(), count(static_cast<size_t>(m.lines_read), "entry", "entries"), count(m.problems.size(), "problem"))
+                                source, count(static_cast<size_t>(m.lines_read), entry, entries), count(m.problems.size(), "problem"))
                         .c_str());
   std::printf("%s%s", skipped_lines(m).c_str(), summary_table(m.records).c_str());
+}
+
+struct WaymoArgs : ImportArgs {
+  std::vector<std::string> segments;
+  std::string images_dir;
+  std::vector<std::string> cameras, types;
+  bool skip_bad = false;
+};
+
+void run_waymo_import(const WaymoArgs& a) {
+  WaymoImportOptions o;
+  o.strict = false;  // every problem is listed first; --strict then fails the command
+  o.images_dir = a.images_dir;
+  o.min_box_size = a.min_box;
+  o.skip_bad = a.skip_bad;
+  for (const std::string& name : a.cameras) {
+    const auto camera = waymo::camera_from_name(name);
+    if (!camera) {
+      fail("--cameras: unknown camera '{}' (Waymo cameras: FRONT, FRONT_LEFT, FRONT_RIGHT, SIDE_LEFT, SIDE_RIGHT, REAR_LEFT, REAR, "
+           "REAR_RIGHT)", name);
+    }
+    o.cameras.push_back(*camera);
+  }
+  if (!a.types.empty()) {
+    o.types.clear();
+    for (const std::string& name : a.types) {
+      const auto type = waymo::object_type_from_name(name);
+      if (!type) fail("--types: unknown object type '{}' (Waymo camera label types: pedestrian, cyclist, vehicle, sign)", name);
+      o.types.push_back(*type);
+    }
+  }
+  const std::vector<std::filesystem::path> segments(a.segments.begin(), a.segments.end());
+  Progress progress("waymo import", 0, "frames");
+  o.progress = &progress;
+  const Manifest m = import_waymo(segments, o);
+  progress.finish();
+  const std::string source = segments.size() == 1 ? segments.front().string() : fmt::format("{} segment files", segments.size());
+  finish_import(m, a, "Waymo", source, "frame", "frames");
 }
 
 ImportOptions import_options(const ImportArgs& a) {
@@ -143,6 +186,18 @@ void register_import(CLI::App& dataset) {
   v->add_option("--csv", csv->source, "CSV file")->required()->check(CLI::ExistingFile);
   add_common(v, csv);
   v->callback([csv] { finish_import(import_csv(csv->source, import_options(*csv)), *csv, "CSV"); });
+
+  auto waymo = std::make_shared<WaymoArgs>();
+  auto* w = import->add_subcommand("waymo", "Waymo Open Dataset perception segments (TFRecord files of Frame records)");
+  w->add_option("segments", waymo->segments, "segment files (.tfrecord)")->required()->check(CLI::ExistingFile);
+  w->add_option("--out,-o", waymo->out, "manifest to write (JSONL)")->required();
+  w->add_option("--images-dir", waymo->images_dir, "folder the camera images are written to (as JPEG files)")->required();
+  w->add_option("--cameras", waymo->cameras, "only these cameras (default: all), e.g. FRONT,FRONT_LEFT")->delimiter(',');
+  w->add_option("--types", waymo->types, "object types to import (default: pedestrian,cyclist,vehicle,sign)")->delimiter(',');
+  w->add_option("--min-box", waymo->min_box, "skip boxes narrower or lower than this many pixels (object records)")->capture_default_str();
+  w->add_flag("--skip-bad", waymo->skip_bad, "list a corrupt or truncated record as a problem and go on, instead of failing");
+  w->add_flag("--strict", waymo->strict, "fail on any problem and write nothing");
+  w->callback([waymo] { run_waymo_import(*waymo); });
 }
 
 void run_check(const CheckArgs& a) {
