@@ -74,9 +74,6 @@ if(NOT NAVEE_KERNELS_ONLY)
     navee_test_area(dds LIBS navee_dds)
   endif()
   navee_test_area(cli LIBS navee UNITY)
-  # In flux (the Autoware node's tests are being written; its kSource clashes with drive_command_test's):
-  # compiled on its own, opt in later.
-  set_source_files_properties(cli/autoware_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
   if(TARGET navee_test_cli AND TARGET navee_cli)
     add_dependencies(navee_test_cli navee_cli)  # the CLI tests run bin/navee
     # ... and the generators of the demo's models and frames (tests/cli/demo_scenes_test.cpp, demo_drive_test.cpp)

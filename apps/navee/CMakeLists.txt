@@ -12,11 +12,6 @@ navee_warnings(navee_cli)
 option(NAVEE_UNITY_APP "Compile the navee command's files in batches (faster builds)" ON)
 if(NAVEE_UNITY_APP)
   set_target_properties(navee_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
-  # In flux (being reworked for the Autoware and dataset commands): compiled on their own; opt in later.
-  file(GLOB navee_cli_in_flux CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dataset_command.cpp
-       ${CMAKE_CURRENT_SOURCE_DIR}/drive_command.cpp ${CMAKE_CURRENT_SOURCE_DIR}/drive_output.cpp
-       ${CMAKE_CURRENT_SOURCE_DIR}/runtime_setup.cpp ${CMAKE_CURRENT_SOURCE_DIR}/autoware*.cpp)
-  set_source_files_properties(${navee_cli_in_flux} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
 if(TARGET navee_dds)
   target_link_libraries(navee_cli PRIVATE navee_dds)  # navee autoware

@@ -5,13 +5,8 @@
 // deliver it), publishes an answer per frame and traffic signals, and its answers equal the bag replay's.
 
 #include "support/dds_loopback.hpp"
-#include "support/profiling_fixture.hpp"
+#include "support/drive_fixture.hpp"
 #include "support/run_command.hpp"
-#include "support/shared_data.hpp"
-#include "support/temp_dir.hpp"
-
-#include <navee/ee/exit_table.hpp>
-#include <navee/ee/model_identity.hpp>
 #include <navee/runtime/drive_io.hpp>
 
 #include <gtest/gtest.h>
@@ -23,34 +18,23 @@
 namespace navee {
 namespace {
 
-const std::filesystem::path kSource = NAVEE_SOURCE_DIR;
 const std::filesystem::path kBin = std::filesystem::path(NAVEE_BINARY_DIR) / "bin";
 
-class Autoware : public ::testing::Test {
+class Autoware : public test::DriveFixture {
  protected:
   void SetUp() override {
-    for (const char* f : {test::kTextModel, test::kMmproj15, "fixtures/images/tile336.png"})
-      if (!std::filesystem::exists(test::shared_path(f)))
-        GTEST_SKIP() << "shared data not found: " << test::shared_path(f) << " (clone ../shared beside the project)";
-    model_ = test::shared_path(test::kTextModel).string();
-    mmproj_ = test::shared_path(test::kMmproj15).string();
-    ExitTable t;
-    t.model = identify_model_files(model_, *LlamaModel::load(model_), mmproj_);
-    t.tasks = {{"traffic_light_state", 2, "paper"}, {"waymo_person", 4, "paper"}};
-    t.contexts = {{"traffic_light_zone", {"traffic_light_state", "waymo_person"}}, {"crosswalk", {"waymo_person"}}};
-    save_exit_table(dir_ / "exits.yaml", t);
     // Frames at the first light, the crosswalks, the junction and the second turn (no ROIs: a bag has none).
-    std::filesystem::copy_file(test::shared_path("fixtures/images/tile336.png"), dir_ / "f.png");
-    test::write_text(dir_ / "frames.csv", "t,image,camera\n0.5,f.png,front\n6,f.png,front\n9,f.png,front\n21,f.png,front\n");
+    prepare("t,image,camera\n0.5,f.png,front\n6,f.png,front\n9,f.png,front\n21,f.png,front\n");
+    if (IsSkipped()) return;
     // Autoware's map folder.
     std::filesystem::create_directories(dir_ / "map");
-    std::filesystem::copy_file(kSource / "data/maps/autoware_sample_map.osm", dir_ / "map/lanelet2_map.osm");
+    std::filesystem::copy_file(sample_map(), dir_ / "map/lanelet2_map.osm");
     test::write_text(dir_ / "map/map_projector_info.yaml", "projector_type: MGRS\nvertical_datum: WGS84\nmgrs_grid: 54SVE\n");
   }
 
   std::vector<std::string> runtime_args(const std::string& out) const {
     return {"--exit-table", (dir_ / "exits.yaml").string(), "--model", model_, "--mmproj", mmproj_, "--out", out,
-            "--tasks", (kSource / "config/tasks").string(), "--fallbacks", (kSource / "config/fallbacks.yaml").string(),
+            "--tasks", (test::source_dir() / "config/tasks").string(), "--fallbacks", (test::source_dir() / "config/fallbacks.yaml").string(),
             "--threads", "2"};
   }
   std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& more) const {
@@ -59,8 +43,8 @@ class Autoware : public ::testing::Test {
   }
   test::CommandResult record(const std::string& bag, const std::vector<std::string>& extra = {}) const {
     return test::run_program(kBin / "navee-drive-bag",
-                             with({"--route", (kSource / "data/nav/autoware_sample_route.json").string(), "--trajectory",
-                                   (kSource / "data/nav/autoware_sample_drive.csv").string(), "--frames",
+                             with({"--route", sample_route().string(), "--trajectory",
+                                   sample_drive().string(), "--frames",
                                    (dir_ / "frames.csv").string(), "--out", (dir_ / bag).string()},
                                   extra));
   }
@@ -72,8 +56,6 @@ class Autoware : public ::testing::Test {
                                 extra));
   }
 
-  test::TempDir dir_;
-  std::string model_, mmproj_;
 };
 
 // What must agree between two runs of the same frames: time, context, and per task the exit and the label.
@@ -97,8 +79,8 @@ TEST_F(Autoware, RecordedBagsReplayToTheAnswersOfTheFileDrive) {
   NAVEE_REQUIRE_BINARY();
   const auto files = test::run_navee(with(
       {"drive", "--map", (dir_ / "map/lanelet2_map.osm").string(), "--projector-info", (dir_ / "map/map_projector_info.yaml").string(),
-       "--route", (kSource / "data/nav/autoware_sample_route.json").string(), "--trajectory",
-       (kSource / "data/nav/autoware_sample_drive.csv").string(), "--frames", (dir_ / "frames.csv").string(), "--no-baseline"},
+       "--route", sample_route().string(), "--trajectory",
+       sample_drive().string(), "--frames", (dir_ / "frames.csv").string(), "--no-baseline"},
       runtime_args((dir_ / "files").string())));
   ASSERT_EQ(files.exit_code, 0) << files.out;
   const auto reference = runtime::load_frames_jsonl(dir_ / "files/frames.jsonl");

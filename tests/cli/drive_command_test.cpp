@@ -2,8 +2,7 @@
 // frames: its flags, frames.jsonl (every frame, in time order, with the keys the project's checks use),
 // report.html, the terminal summary, and the refusal of an exit table made for other files.
 
-#include "support/profiling_fixture.hpp"
-#include "support/source_tree.hpp"
+#include "support/drive_fixture.hpp"
 #include "support/run_command.hpp"
 
 #include <navee/ee/exit_table.hpp>
@@ -20,24 +19,12 @@ namespace navee {
 namespace {
 
 
-class DriveCommand : public ::testing::Test {
+class DriveCommand : public test::DriveFixture {
  protected:
+  // Frames at 0, 6, 9 and 21 s: the first light, the crosswalks, the junction, the second turn.
   void SetUp() override {
-    for (const char* f : {test::kTextModel, test::kMmproj15, "fixtures/images/tile336.png"})
-      if (!std::filesystem::exists(test::shared_path(f)))
-        GTEST_SKIP() << "shared data not found: " << test::shared_path(f) << " (clone ../shared beside the project)";
-    model_ = test::shared_path(test::kTextModel).string();
-    mmproj_ = test::shared_path(test::kMmproj15).string();
-    ExitTable t;
-    t.model = identify_model_files(model_, *LlamaModel::load(model_), mmproj_);
-    t.tasks = {{"traffic_light_state", 2, "paper"}, {"waymo_person", 4, "paper"}};
-    t.contexts = {{"traffic_light_zone", {"traffic_light_state", "waymo_person"}}, {"crosswalk", {"waymo_person"}}};
-    save_exit_table(dir_ / "exits.yaml", t);
-    // Frames at 0, 6, 9 and 21 s: the first light, the crosswalks, the junction, the second turn.
-    std::filesystem::copy_file(test::shared_path("fixtures/images/tile336.png"), dir_ / "f.png");
-    test::write_text(dir_ / "frames.csv",
-                     "t,image,camera,rois\n0,f.png,front,traffic_light_state=150 40 20 50\n6,f.png,front,\n"
-                     "9,f.png,front,\n21,f.png,front,\n");
+    prepare("t,image,camera,rois\n0,f.png,front,traffic_light_state=150 40 20 50\n6,f.png,front,\n"
+            "9,f.png,front,\n21,f.png,front,\n");
   }
   std::vector<std::string> args(const std::string& table) const {
     return {"drive", "--map", (test::source_dir() / "data/maps/autoware_sample_map.osm").string(), "--route",
@@ -47,8 +34,6 @@ class DriveCommand : public ::testing::Test {
             "--tasks", (test::source_dir() / "config/tasks").string(), "--fallbacks", (test::source_dir() / "config/fallbacks.yaml").string(),
             "--threads", "2"};
   }
-  test::TempDir dir_;
-  std::string model_, mmproj_;
 };
 
 TEST_F(DriveCommand, WritesFramesReportAndSummary) {
