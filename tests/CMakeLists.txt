@@ -41,7 +41,8 @@ function(navee_test_area area)
   navee_warnings(${target})
   # Test code is glue around the library (which keeps its -O3): -O1 compiles it about a quarter faster
   # and runs the same assertions. Numerics do not change: no fast-math, no contraction in ISO C++ mode.
-  target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1>)
+  # The sanitizer build (RelWithDebInfo) too: -O1 is what AddressSanitizer recommends anyway.
+  target_compile_options(${target} PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-O1>)
   # Test files compile in batches (one translation unit per batch): GoogleTest, JSON and fmt are parsed
   # and instantiated once per batch instead of once per file, which is most of a test file's build time.
   # Files with per-ISA flags (navee_isa_sources sets their COMPILE_OPTIONS) stay out of the batches:
@@ -64,14 +65,13 @@ if(NOT NAVEE_KERNELS_ONLY)
   navee_test_area(quant LIBS navee_gguf LABELS "parser;kernels" UNITY)
   navee_test_area(model LIBS navee_model UNITY)
   navee_test_area(nav LIBS navee_nav LABELS parser UNITY)
-  # io and ros: not unity yet (files are being added there); they can opt in with UNITY later.
-  navee_test_area(io LIBS navee_io LABELS parser)
+  navee_test_area(io LIBS navee_io LABELS parser)  # not unity yet: its files share helper names
   navee_test_area(vision LIBS navee_model navee_io UNITY)
   navee_test_area(ee LIBS navee_ee UNITY)
   navee_test_area(runtime LIBS navee_runtime UNITY)
-  navee_test_area(ros LIBS navee_ros LABELS parser)
+  navee_test_area(ros LIBS navee_ros LABELS parser UNITY)
   if(TARGET navee_dds)
-    navee_test_area(dds LIBS navee_dds)
+    navee_test_area(dds LIBS navee_dds UNITY)
   endif()
   navee_test_area(cli LIBS navee UNITY)
   if(TARGET navee_test_cli AND TARGET navee_cli)

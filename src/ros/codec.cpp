@@ -99,33 +99,7 @@ std::string dds_type_name(std::string_view ros_type_name) {
 namespace {
 
 template <class T>
-struct is_vector : std::false_type {};
-template <class E, class A>
-struct is_vector<std::vector<E, A>> : std::true_type {};
-template <class T>
-struct is_array : std::false_type {};
-template <class E, size_t N>
-struct is_array<std::array<E, N>> : std::true_type {};
-
-template <class T>
 constexpr bool kIsMessage = HasFields<T>;
-
-template <class T>
-std::string_view primitive_ros_name() {
-  if constexpr (std::is_same_v<T, bool>) return "bool";
-  else if constexpr (std::is_floating_point_v<T>) return sizeof(T) == 4 ? "float32" : "float64";
-  else if constexpr (std::is_signed_v<T>) {
-    if constexpr (sizeof(T) == 1) return "int8";
-    else if constexpr (sizeof(T) == 2) return "int16";
-    else if constexpr (sizeof(T) == 4) return "int32";
-    else return "int64";
-  } else {
-    if constexpr (sizeof(T) == 1) return "uint8";
-    else if constexpr (sizeof(T) == 2) return "uint16";
-    else if constexpr (sizeof(T) == 4) return "uint32";
-    else return "uint64";
-  }
-}
 
 // "pkg/msg/Type" -> "pkg/Type", the spelling .msg files use for a field's type.
 std::string short_type_name(std::string_view ros_type) {

@@ -10,6 +10,7 @@
 
 #include <navee/ros/codec.hpp>
 #include <navee/ros/fields.hpp>
+#include <navee/ros/type_traits.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -23,15 +24,6 @@
 namespace navee::ros::test {
 
 // ---- generic helpers over the field lists ----
-
-template <class T>
-struct is_vector : std::false_type {};
-template <class E, class A>
-struct is_vector<std::vector<E, A>> : std::true_type {};
-template <class T>
-struct is_array : std::false_type {};
-template <class E, size_t N>
-struct is_array<std::array<E, N>> : std::true_type {};
 
 template <class X>
 nlohmann::json to_json(const X& value, const MessageOptions& options);

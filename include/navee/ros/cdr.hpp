@@ -14,6 +14,7 @@
 // (e.g. "pose.covariance[3]"), the byte offset (counted from the first header byte) and what was expected.
 
 #include <navee/core/error.hpp>
+#include <navee/ros/type_traits.hpp>
 
 #include <array>
 #include <bit>
@@ -170,18 +171,7 @@ class CdrReader {
   };
   template <class T>
   static constexpr std::string_view type_name() {
-    if constexpr (std::is_floating_point_v<T>) return sizeof(T) == 4 ? "float32" : "float64";
-    else if constexpr (std::is_signed_v<T>) {
-      if constexpr (sizeof(T) == 1) return "int8";
-      else if constexpr (sizeof(T) == 2) return "int16";
-      else if constexpr (sizeof(T) == 4) return "int32";
-      else return "int64";
-    } else {
-      if constexpr (sizeof(T) == 1) return "uint8";
-      else if constexpr (sizeof(T) == 2) return "uint16";
-      else if constexpr (sizeof(T) == 4) return "uint32";
-      else return "uint64";
-    }
+    return primitive_ros_name<T>();
   }
   // Alignment padding before a value of this alignment at the current position (relative to the body).
   size_t padding(size_t alignment) const { return (alignment - (pos_ - 4) % alignment) % alignment; }
