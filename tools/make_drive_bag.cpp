@@ -16,7 +16,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"record a navee drive as a rosbag2 file with Autoware's topics"};
   std::string route, trajectory, frames, out, format = "auto", compression = "none", camera, autoware_msgs = "1.12.0";
-  bool compressed = false;
+  bool compressed = false, vector_map = false;
   app.add_option("--route", route, "route JSON (navee nav route)")->required()->check(CLI::ExistingFile);
   app.add_option("--trajectory", trajectory, "poses CSV t,x,y,yaw[,speed]")->required()->check(CLI::ExistingFile);
   app.add_option("--frames", frames, "frames CSV t,image[,camera[,rois]]")->required()->check(CLI::ExistingFile);
@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   app.add_option("--compression", compression, "MCAP chunk compression: none | zstd | lz4")->capture_default_str();
   app.add_option("--camera-topic", camera, "camera topic (default /sensing/camera/traffic_light/image_raw)");
   app.add_flag("--compressed", compressed, "camera as sensor_msgs/CompressedImage (the frame files' bytes) on <topic>/compressed");
+  app.add_flag("--vector-map", vector_map, "also a LaneletMapBin on /map/vector_map (the map-loaded signal; no payload)");
   app.add_option("--autoware-msgs", autoware_msgs, "autoware_msgs release to write")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
     else if (compression != "none") navee::fail("--compression {}: expected none, zstd or lz4", compression);
     if (!camera.empty()) o.topics.camera = camera;
     o.topics.compressed = compressed;
+    o.with_vector_map = vector_map;
     o.messages.autoware = navee::ros::AutowareMsgsVersion::parse(autoware_msgs);
     navee::runtime::DriveInput d;
     d.route = navee::nav::load_route_json(route).lanelets;

@@ -45,6 +45,15 @@ void record_drive_bag(const runtime::DriveInput& drive, const std::filesystem::p
   else
     w->add_topic(topic_of(camera, ros::ros_type_name<ros::Image>(), ros::message_definition<ros::Image>(o.messages), false));
 
+  if (o.with_vector_map) {
+    w->add_topic(topic_of(o.topics.vector_map, ros::ros_type_name<ros::LaneletMapBin>(),
+                          ros::message_definition<ros::LaneletMapBin>(o.messages), true));
+    ros::LaneletMapBin map;
+    map.header = {ros::Time::from_ns(ns(o.route_t_s)), o.map_frame};
+    map.version_map_format = "1.1.1";
+    map.version_map = "1.0.0";
+    w->write(o.topics.vector_map, ns(o.route_t_s), ros::encode(map, o.messages));
+  }
   ros::LaneletRoute route;
   route.header = {ros::Time::from_ns(ns(o.route_t_s)), o.map_frame};
   for (nav::Id id : drive.route) route.segments.push_back({{id, "lane"}, {{id, "lane"}}});

@@ -141,7 +141,8 @@ TEST_F(Autoware, NodeFollowsThePlayedDriveAndAnswersLikeTheBagReplay) {
   NAVEE_REQUIRE_BINARY();
   if (!std::filesystem::exists(kBin / "navee-ros-play")) GTEST_SKIP() << "built without Cyclone DDS (no navee-ros-play)";
   const int domain = test::use_loopback_domain();
-  ASSERT_EQ(record("drive.mcap").exit_code, 0);
+  // With Autoware's map-loaded signal (a LaneletMapBin, latched like the route) in the recording.
+  ASSERT_EQ(record("drive.mcap", {"--vector-map"}).exit_code, 0);
   const auto replay = drive_bag("drive.mcap", "replay");
   ASSERT_EQ(replay.exit_code, 0) << replay.out;
 
@@ -160,6 +161,8 @@ TEST_F(Autoware, NodeFollowsThePlayedDriveAndAnswersLikeTheBagReplay) {
   ASSERT_EQ(node.exit_code, 0) << node.out;
   ASSERT_EQ(played.exit_code, 0) << played.out << "\n--- node:\n" << node.out;
   EXPECT_TRUE(test::contains(node.out, "route from /planning/mission_planning/route")) << node.out;
+  // The map-loaded signal made the node re-read the OSM; navigation went on over it (answers below equal).
+  EXPECT_TRUE(test::contains(node.out, "map (re)loaded by Autoware (format 1.1.1, version 1.0.0)")) << node.out;
   EXPECT_TRUE(test::contains(played.out, "4 camera frames")) << played.out;
   // The first frame is at the first light: the node told the arbiter what it saw there.
   EXPECT_TRUE(test::contains(played.out, "traffic_signals t=0.500")) << played.out;

@@ -21,6 +21,9 @@ struct BagRecordOptions {
   ros::MessageOptions messages;
   double route_t_s = 0;                // the route's stamp (published first, before any pose)
   std::string map_frame = "map";
+  // Also a LaneletMapBin on topics.vector_map (header and versions; no Boost payload), published first:
+  // what Autoware's map loader sends when the map is (re)loaded.
+  bool with_vector_map = false;
 };
 
 // Stamps are the drive's times (a simulator clock); each message's log time is its stamp.
