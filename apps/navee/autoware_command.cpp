@@ -206,10 +206,10 @@ class Node {
       auto map = std::make_unique<nav::LaneletMap>(load_map(map_options_));
       auto navigation = std::make_unique<runtime::NavigationTracker>(*map, setup_.rules);
       setup_.runtime->set_navigation(*navigation);
-      old_maps_.push_back(std::move(map_));  // frames already answered point at nothing in it; kept for safety
-      old_navigation_.push_back(std::move(setup_.navigation));
-      map_ = std::move(map);
+      // Nothing else points into the old map (answered frames hold values): the old tracker goes first,
+      // then the map it referred to.
       setup_.navigation = std::move(navigation);
+      map_ = std::move(map);
       if (!route_.empty()) setup_.runtime->on_route(route_, route_t_s_);
     });
   }
@@ -293,8 +293,6 @@ class Node {
   ros::MessageOptions messages_{ros::AutowareMsgsVersion::parse(NAVEE_AUTOWARE_MSGS_TEXT)};
   MapOptions map_options_;
   std::unique_ptr<nav::LaneletMap> map_;
-  std::vector<std::unique_ptr<nav::LaneletMap>> old_maps_;
-  std::vector<std::unique_ptr<runtime::NavigationTracker>> old_navigation_;
   RuntimeSetup setup_;
   std::unique_ptr<dds::Participant> participant_;
   std::vector<Input> routes_;
