@@ -10,12 +10,19 @@ endfunction()
 
 navee_tool(navee_random_llama navee-random-llama make_random_llama.cpp)
 navee_tool(navee_random_mmproj navee-random-mmproj make_random_mmproj.cpp)
-navee_tool(navee_demo_scenes navee-demo-scenes make_demo_scenes.cpp demo_scene.cpp)
+# The scene generator as a library: navee-demo-scenes, navee-demo-drive and the trainer of the embedded
+# model (issue 11) link it; it needs navee's core only (tools/demo_generate.hpp is its API).
+add_library(navee_demo_scene STATIC demo_scene.cpp demo_generate.cpp)
+target_include_directories(navee_demo_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(navee_demo_scene PUBLIC navee_core)
+navee_warnings(navee_demo_scene)
+navee_tool(navee_demo_scenes navee-demo-scenes make_demo_scenes.cpp)
+target_link_libraries(navee_demo_scenes PRIVATE navee_demo_scene)
 # Frames along a recorded drive, with the map's lights and crosswalks, for `navee drive`
 # (tests/cli/demo_drive_test.cpp).
 find_package(nlohmann_json REQUIRED)
-navee_tool(navee_demo_drive navee-demo-drive make_demo_drive.cpp demo_scene.cpp)
-target_link_libraries(navee_demo_drive PRIVATE nlohmann_json::nlohmann_json)
+navee_tool(navee_demo_drive navee-demo-drive make_demo_drive.cpp)
+target_link_libraries(navee_demo_drive PRIVATE navee_demo_scene nlohmann_json::nlohmann_json)
 # A CSV drive as a rosbag2 file with Autoware's topics; and a bag played onto DDS as Autoware publishes it
 # (tests/cli/autoware_test.cpp runs `navee autoware` against it).
 navee_tool(navee_drive_bag navee-drive-bag make_drive_bag.cpp)
