@@ -79,6 +79,10 @@ if(NOT NAVEE_KERNELS_ONLY)
     # ... and the generators of the demo's models and frames (tests/cli/demo_scenes_test.cpp, demo_drive_test.cpp)
     add_dependencies(navee_test_cli navee_random_llama navee_random_mmproj navee_demo_scenes navee_demo_drive)
   endif()
+  # The demo scene generator's library (tools/demo_generate.hpp): it lives with the tools and needs core only.
+  if(TARGET navee_demo_scene)
+    navee_test_area(demo LIBS navee_demo_scene UNITY)
+  endif()
 endif()
 
 if(NAVEE_FUZZ)

@@ -63,6 +63,10 @@ struct GeneratedFrame {
 // Frame `index` of the set made with `seed` (throws navee::Error on options out of range).
 GeneratedFrame generate_frame(uint64_t seed, uint64_t index, const GenerateOptions& options = {});
 
+// The records of a scene, as generate_frame labels it (navee-demo-drive labels its frames with it too):
+// lights, the object tasks (rng picks which other objects give the "no" records) and the frame tasks.
+std::vector<LabelledRecord> scene_records(const Scene& scene, Rng& rng, bool all_negatives);
+
 // The task ids generate_frame labels, in a fixed order.
 const std::vector<std::string>& generated_tasks();
 

@@ -1,14 +1,16 @@
 #pragma once
-// Synthetic driving frames for the demo (navee-demo-scenes, navee-demo-drive): a road in perspective under a sky, lane
-// markings, traffic lights (a dark housing with three lamps, at most one lit), sometimes a pedestrian and
-// sometimes a traffic cone (the object that the pedestrian task's "no" records look at).
-// Simple on purpose: what matters is that the pixels are real image files with real, exact boxes and
-// labels, made deterministically at demo time, so that the whole offline pipeline runs without datasets.
+// Synthetic driving frames for the demo and the embedded model's training data (navee-demo-scenes,
+// navee-demo-drive, demo_generate.hpp): a road in perspective under a sky with buildings, lane markings and
+// sometimes a zebra crossing; traffic lights (a dark housing with three lamps, at most one lit, vertical or
+// horizontal); road users and animals (pedestrians, cyclists, cars, trucks, buses, dogs, deer, cows) and
+// distractors (traffic cones, bins, barriers); lighting (day, dusk, night), weather (rain, fog), sensor
+// noise, blur and occluders in front of objects.
+// Simple on purpose, but every class has its own silhouette and colours, so that a small model that sees
+// an object's crop at 64-96 pixels can tell them apart; what matters is real pixels with exact boxes.
 
 #include <navee/core/image.hpp>
 
 #include <cstdint>
-#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -33,74 +35,78 @@ std::string_view lamp_label(LampState s);  // red | yellow | green | off (the tr
 struct Rect {
   int x = 0, y = 0, width = 0, height = 0;
 };
+bool operator==(const Rect& a, const Rect& b);
 
 struct TrafficLight {
-  Rect housing;          // the labelled box: exactly the housing's pixels
+  Rect housing;             // the labelled box: exactly the housing's pixels (a lit lamp's glow adds 1-2 px)
   LampState state = LampState::Off;
-  bool hanging = false;  // over the road, on a wire from above; otherwise on a pole from the ground
+  bool hanging = false;     // over the road, on a wire from above (vertical) or a mast arm (horizontal);
+                            // otherwise on a pole from the ground
+  bool horizontal = false;  // lamps side by side, red on the left; else stacked, red on top
+  float far = 0;            // 0 at the camera .. 1 at the horizon: how much fog dims it
 };
 
-struct Pedestrian {
-  int feet_x = 0, feet_y = 0, height = 0;
-  Rect box() const;  // every pixel of the silhouette, head to feet
+enum class ObjectKind { Pedestrian, Cyclist, Car, Truck, Bus, Dog, Deer, Cow, Cone, Bin, Barrier };
+// What the object tasks ask about: Other is a distractor, "no" for every object task.
+enum class Category { Pedestrian, Cyclist, Vehicle, Animal, Other };
+Category category_of(ObjectKind k);
+std::string_view kind_name(ObjectKind k);     // "pedestrian", "car", "dog", "cone", ...
+std::string_view category_task(Category c);  // the object task's id: "pedestrian", "cyclist", "vehicle",
+                                             // "animal"; "" for Other
+
+// Side: seen from the side, facing left or right (every kind). Rear: seen from behind, as a vehicle driving
+// ahead in the lane (cars, trucks and buses only; other kinds are always drawn from the side).
+enum class View { Side, Rear };
+
+// Size of a kind in metres (its box: whole extent), the ratio the renderer draws it at.
+struct ObjectSize {
+  double width_m = 0, height_m = 0;
+};
+ObjectSize object_size(ObjectKind k, View v);
+
+struct SceneObject {
+  ObjectKind kind = ObjectKind::Cone;
+  Rect box;                  // the whole object: every pixel drawn for it lies inside and it meets each side
+  View view = View::Side;
+  bool facing_left = false;  // side view: which way it faces
+  uint32_t look = 0;         // colours and proportions within the kind (clothing, paint, coat)
+  float far = 0;             // 0 at the camera .. 1 at the horizon: fog, and headlights at night
+  // An occluder in front: a hedge from below (side 0) or a post at the left (1) or right (2) edge, covering
+  // this share of the box's height (hedge) or width (post). Drawn, but the box stays the whole object.
+  float occluded = 0;
+  int occluder_side = 0;
 };
 
-struct Cone {
-  int base_x = 0, base_y = 0, height = 0;
-  Rect box() const;  // the cone and its base plate
+enum class Lighting { Day, Dusk, Night };
+enum class Weather { Clear, Rain, Fog };
+std::string_view lighting_name(Lighting l);  // day | dusk | night
+std::string_view weather_name(Weather w);    // clear | rain | fog
+
+struct Conditions {
+  Lighting lighting = Lighting::Day;
+  Weather weather = Weather::Clear;
+  double brightness = 1.0;  // exposure within the lighting (0.7 .. 1.1)
+  double fog = 0.0;         // Fog: the share of fog colour at the horizon (0.4 .. 0.85)
+  double noise = 3.0;       // sensor noise amplitude in levels
+  bool blur = false;        // a 3x3 blur over the frame (defocus, motion)
 };
 
 struct Scene {
   int width = 640, height = 360;
-  int horizon = 170;         // y of the vanishing point
+  int horizon = 170;          // y of the vanishing point
   int vanishing_x = 320;
-  double daylight = 1.0;     // sky and ground brightness
-  double dash_phase = 0.0;   // where the centre-line dashes start
-  uint64_t texture_seed = 0; // buildings on the horizon and pixel noise
+  double dash_phase = 0.0;    // where the centre-line dashes start
+  uint64_t texture_seed = 0;  // buildings on the horizon, rain streaks and pixel noise
+  Conditions conditions;
+  int crosswalk_y = -1;       // a zebra crossing's near edge at this row (its far edge higher up); -1: none
   std::vector<TrafficLight> lights;
-  std::vector<Pedestrian> pedestrians;
-  std::vector<Cone> cones;
+  std::vector<SceneObject> objects;  // drawn in this order (callers sort them far to near)
 };
 
-// A scene with `states.size()` lights (1 to 3) in distinct thirds of the frame, and a pedestrian when
-// asked; without one there is always a cone, with one sometimes. Its layout comes from `rng`, the labels
-// from the caller (who balances them over the set).
-Scene make_scene(Rng& rng, const std::vector<LampState>& states, bool with_pedestrian);
-
-// A frame of a recorded drive (navee-demo-drive): the objects are placed by their distance ahead through one
-// fixed camera, so that consecutive frames move like video (things grow and slide outwards and downwards as
-// they come nearer). Distances are metres along the road ahead of the camera; lateral offsets are metres to
-// the right of the lane's centre (negative: left). The road is drawn 10 m wide with edge lines at +-4.3 m.
-struct DriveLight {
-  double distance_m = 0.0;  // to the stop line; the signal head stands kSignalBeyondStopLineM past it
-  double lateral_m = 0.0;
-  LampState state = LampState::Off;
-  bool hanging = true;      // over the road, else on a pole at the roadside
-};
-inline constexpr double kSignalBeyondStopLineM = 8.0;
-
-struct DriveObject {
-  double distance_m = 0.0;  // nearer than the bottom row of the frame (about 4.5 m) is drawn at that row
-  double lateral_m = 0.0;
-};
-
-struct DriveSceneSpec {
-  int width = 640, height = 360;
-  int horizon = 170;
-  double daylight = 1.0;
-  uint64_t scenery_seed = 0;  // buildings on the horizon and pixel noise
-  double travelled_m = 0.0;   // distance driven so far: moves the centre-line dashes with the ground
-  double bend_rad = 0.0;      // how far the road ahead turns (> 0: to the left); shifts the vanishing point
-  std::optional<DriveLight> light;
-  std::vector<DriveObject> pedestrians;  // people standing at the kerb
-  std::optional<DriveObject> cone;
-};
-
-// Pixel layout of a drive frame; no randomness beyond the spec, so equal specs give equal scenes. The
-// light's housing is drawn larger than its true size (10 px wide 60 m out, 36 px at the stop line), so
-// that a camera-sized crop still shows which lamp is lit; people and cones keep to true perspective,
-// somewhat enlarged, and are kept wholly inside the frame (their boxes too).
-Scene make_drive_scene(const DriveSceneSpec& spec);
+// The ground camera of the renderer: a ground row at depth t (0 at the horizon, 1 at the bottom row) is
+// `px_per_m(t)` pixels per metre across (the road's half-width is 5 m), and lies at y = horizon + t * span.
+double ground_px_per_m(const Scene& s, double t);
+double ground_t(const Scene& s, int y);  // the depth of row y (clamped to [0, 1])
 
 ImageRGB8 render_scene(const Scene& scene);
 

@@ -13,7 +13,7 @@
 // else the cone, as a pedestrian ROI: the "no" object of the pedestrian task, as navee-demo-scenes does)
 // and DIR/truth.jsonl (per frame: the labels drawn and the events behind them). Same seed, same bytes.
 
-#include "demo_scene.hpp"
+#include "demo_drive_scene.hpp"
 
 #include <navee/core/atomic_file.hpp>
 #include <navee/core/error.hpp>
@@ -182,7 +182,7 @@ int run(const Options& o) {
   base.width = o.width;
   base.height = o.height;
   base.horizon = static_cast<int>(std::lround(o.height * 17.0 / 36.0));
-  base.daylight = 0.85 + 0.2 * draw01(o.seed, kSaltDaylight, 0);
+  base.conditions.brightness = 0.85 + 0.2 * draw01(o.seed, kSaltDaylight, 0);
 
   std::string csv = "t,image,camera,rois\n";
   std::string truth;
@@ -244,15 +244,22 @@ int run(const Options& o) {
         for (int k = 0; k < people; ++k) {
           // At the kerb by the middle of the crossing (its entry plus 2 m); two people on either side.
           const double kerb = 5.6 + 0.8 * draw01(o.seed, kSaltPeopleKerb, key * 2 + static_cast<uint64_t>(k));
-          spec.pedestrians.push_back({d + 2.0, (k == 0 ? side : -side) * kerb});
+          navee::demo::DriveObject person;
+          person.distance_m = d + 2.0;
+          person.lateral_m = (k == 0 ? side : -side) * kerb;
+          spec.objects.push_back(person);
         }
         causes.push_back(fmt::format("crosswalk {:.1f} m", d));
       }
-      if (spec.pedestrians.empty()) {
+      if (spec.objects.empty()) {
         for (const RoadCone& c : cones) {
           const double d = c.arc_m - arc;
           if (d >= kConeNearM && d <= kConeFarM) {
-            spec.cone = navee::demo::DriveObject{d, c.lateral_m};
+            navee::demo::DriveObject cone;
+            cone.kind = navee::demo::ObjectKind::Cone;
+            cone.distance_m = d;
+            cone.lateral_m = c.lateral_m;
+            spec.objects.push_back(cone);
             break;
           }
         }
@@ -274,12 +281,15 @@ int run(const Options& o) {
       ++with_light;
       ++light_states[state];
     }
-    for (const navee::demo::Pedestrian& p : scene.pedestrians) rois.push_back("pedestrian=" + box_text(p.box()));
-    if (scene.pedestrians.empty() && !scene.cones.empty())
-      rois.push_back("pedestrian=" + box_text(scene.cones.front().box()));
-    labels["pedestrian"] = scene.pedestrians.empty() ? "no" : "yes";
-    with_people += scene.pedestrians.empty() ? 0 : 1;
-    with_cone += scene.cones.empty() ? 0 : 1;
+    bool people = false, cone = false;
+    for (const navee::demo::SceneObject& obj : scene.objects) {
+      rois.push_back("pedestrian=" + box_text(obj.box));
+      people = people || obj.kind == navee::demo::ObjectKind::Pedestrian;
+      cone = cone || obj.kind == navee::demo::ObjectKind::Cone;
+    }
+    labels["pedestrian"] = people ? "yes" : "no";
+    with_people += people ? 1 : 0;
+    with_cone += cone ? 1 : 0;
 
     std::string roi_text;
     for (const std::string& r : rois) roi_text += (roi_text.empty() ? "" : ";") + r;

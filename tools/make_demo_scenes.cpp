@@ -1,108 +1,100 @@
-// navee-demo-scenes: a small labelled driving set made at demo time, so that `navee profile`, `select`
-// and `report` run end to end without a dataset download: N synthetic frames (PNG) and DIR/manifest.jsonl
-// in navee's manifest format, with
-//   - one `traffic_light_state` record per traffic light: its housing's box and which lamp is lit
-//     (red | yellow | green | off), the Bosch task of config/tasks/bosch.yaml;
-//   - one `waymo_person` record per frame: is there a person in the frame (yes | no), no box, the
-//     frame-level presence task of config/tasks/waymo.yaml;
-//   - one `pedestrian` record per frame, CODA's object task (config/tasks/coda.yaml crops to the box):
-//     `yes` with the pedestrian's box where the frame has one, else `no` with the box of a traffic cone
-//     (CODA's negatives are the other objects of the same scenes). The scene contexts that ask about
-//     pedestrians (crosswalk, intersection) name this task, not waymo_person.
-// Labels are balanced over the set (each lamp state as often as the others, to within one; half of the
-// frames with a person) and splits are left to the loader (by id hash). The layout and labels come from
-// a platform-independent generator, so a seed gives the same manifest everywhere; pixels are computed in
-// double precision and could differ by a level where two libm builds round hypot differently.
+// navee-demo-scenes: a labelled driving set made at demo time, so that `navee profile`, `select` and
+// `report` run end to end without a dataset download: N synthetic frames (PNG, frames/demo-NNNN.png) and
+// DIR/manifest.jsonl in navee's manifest format, with the records of demo_generate.hpp's generate_frame
+// for every shipped task that applies:
+//   - traffic_light_state (config/tasks/bosch.yaml): one per traffic light, its housing's box, red |
+//     yellow | green | off;
+//   - pedestrian, cyclist, vehicle, animal (coda.yaml): per object box, yes for the task's own category,
+//     no for objects of the other categories and distractors (cones, bins, barriers), as many "no" as
+//     "yes" per frame (--all-negatives: every other object, CODA-style);
+//   - waymo_person, waymo_vehicle (waymo.yaml): one per frame, no box.
+// Record ids: FRAME/light-K, FRAME/object-K/TASK, FRAME/TASK. Labels are balanced over each aligned block
+// of 4 frames (lamp states and the frame tasks exactly; see demo_generate.hpp); splits are left to the
+// loader (by id hash). The same seed gives the same manifest and frames (--frames N is a prefix of a
+// larger set with that seed).
 
-#include "demo_scene.hpp"
+#include "demo_generate.hpp"
 
 #include <navee/core/error.hpp>
+#include <navee/core/thread_pool.hpp>
 #include <navee/io/image_decode.hpp>
 #include <navee/io/manifest.hpp>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
-#include <optional>
 #include <string>
 #include <vector>
 
 namespace {
 
 namespace fs = std::filesystem;
-using navee::demo::LampState;
-using navee::demo::Rng;
 
-constexpr const char* kLightTask = "traffic_light_state";
-constexpr const char* kPresenceTask = "waymo_person";
-constexpr const char* kObjectTask = "pedestrian";
+struct Options {
+  std::string out;
+  int frames = 24;
+  uint64_t seed = 1;
+  int width = 640, height = 360;
+  bool clear = false, all_negatives = false;
+  int threads = 0;
+};
 
 navee::BoundingBox to_box(const navee::demo::Rect& r) {
   return {static_cast<double>(r.x), static_cast<double>(r.y), static_cast<double>(r.width), static_cast<double>(r.height)};
 }
 
-template <typename T>
-void shuffle(std::vector<T>& v, Rng& rng) {
-  for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[static_cast<size_t>(rng.between(0, static_cast<int>(i - 1)))]);
-}
-
-int run(const fs::path& out, int frames, uint64_t seed) {
-  if (frames < 1 || frames > 100000) navee::fail("--frames {}: expected 1 to 100000", frames);
+int run(const Options& o) {
+  if (o.frames < 1 || o.frames > 1000000) navee::fail("--frames {}: expected 1 to 1000000", o.frames);
+  if (o.threads < 0 || o.threads > 256) navee::fail("--threads {}: expected 0 (all cores) to 256", o.threads);
   const auto start = std::chrono::steady_clock::now();
+  const fs::path out = o.out;
   fs::create_directories(out / "frames");
+  navee::demo::GenerateOptions g;
+  g.width = o.width;
+  g.height = o.height;
+  g.conditions = !o.clear;
+  g.all_negatives = o.all_negatives;
+  (void)navee::demo::generate_frame(o.seed, 0, g);  // options out of range fail here, before the threads start
 
-  // Layout first (how many lights per frame), then labels dealt out over the whole set.
-  Rng rng(seed * 0x9E3779B97F4A7C15ull + 1);
-  std::vector<int> lights_per_frame(static_cast<size_t>(frames));
-  for (int& n : lights_per_frame) n = rng.between(1, 3);
-  std::vector<LampState> states;
-  for (const int n : lights_per_frame)
-    for (int i = 0; i < n; ++i) states.push_back(static_cast<LampState>(states.size() % 4));
-  shuffle(states, rng);
-  std::vector<char> person(static_cast<size_t>(frames), 0);  // not vector<bool>: shuffle swaps elements
-  for (int f = 0; f < frames / 2; ++f) person[static_cast<size_t>(f)] = 1;
-  shuffle(person, rng);
-
+  // Frames are independent: rendered and written in parallel, records kept per frame in frame order.
+  std::vector<std::vector<navee::ManifestRecord>> per_frame(static_cast<size_t>(o.frames));
+  navee::ThreadPool pool(o.threads);
+  pool.parallel_for(o.frames, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t f = begin; f < end; ++f) {
+      const navee::demo::GeneratedFrame frame = navee::demo::generate_frame(o.seed, static_cast<uint64_t>(f), g);
+      const std::string frame_id = fmt::format("demo-{:04d}", f);
+      const fs::path image = out / "frames" / (frame_id + ".png");
+      navee::write_png(image, frame.image);
+      for (const navee::demo::LabelledRecord& l : frame.records) {
+        navee::ManifestRecord r;
+        r.id = !l.box ? frame_id + "/" + l.task
+               : l.task == "traffic_light_state" ? frame_id + "/" + l.object
+                                                 : frame_id + "/" + l.object + "/" + l.task;
+        r.image = image;
+        if (l.box) r.box = to_box(*l.box);
+        r.task = l.task;
+        r.label = l.label;
+        per_frame[static_cast<size_t>(f)].push_back(std::move(r));
+      }
+    }
+  });
   std::vector<navee::ManifestRecord> records;
   std::map<std::string, int> counts;
-  size_t next_state = 0;
-  for (int f = 0; f < frames; ++f) {
-    const std::vector<LampState> frame_states(states.begin() + static_cast<std::ptrdiff_t>(next_state),
-                                              states.begin() + static_cast<std::ptrdiff_t>(next_state) +
-                                                  lights_per_frame[static_cast<size_t>(f)]);
-    next_state += frame_states.size();
-    const navee::demo::Scene scene = navee::demo::make_scene(rng, frame_states, person[static_cast<size_t>(f)] != 0);
-    const std::string frame_id = fmt::format("demo-{:04d}", f);
-    const fs::path image = out / "frames" / (frame_id + ".png");
-    navee::write_png(image, navee::demo::render_scene(scene));
-
-    const auto add = [&](std::string id, std::string task, std::string label, std::optional<navee::BoundingBox> box) {
-      navee::ManifestRecord r;
-      r.id = std::move(id);
-      r.image = image;
-      r.box = box;
-      r.task = std::move(task);
-      r.label = std::move(label);
+  for (auto& frame : per_frame)
+    for (navee::ManifestRecord& r : frame) {
       ++counts[r.task + " " + r.label];
       records.push_back(std::move(r));
-    };
-    for (size_t i = 0; i < scene.lights.size(); ++i)
-      add(fmt::format("{}/light-{}", frame_id, i + 1), kLightTask,
-          std::string(navee::demo::lamp_label(scene.lights[i].state)), to_box(scene.lights[i].housing));
-    const std::string person_label = scene.pedestrians.empty() ? "no" : "yes";
-    add(frame_id + "/person", kPresenceTask, person_label, std::nullopt);
-    add(frame_id + "/object", kObjectTask, person_label,
-        to_box(scene.pedestrians.empty() ? scene.cones.front().box() : scene.pedestrians.front().box()));
-  }
+    }
   navee::write_manifest(out / "manifest.jsonl", records);
 
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::fprintf(stderr, "wrote %d frames (640x360 PNG) and %zu records to %s in %.1f s:", frames, records.size(),
-               (out / "manifest.jsonl").string().c_str(), seconds);
+  std::fprintf(stderr, "wrote %d frames (%dx%d PNG%s) and %zu records to %s in %.1f s:", o.frames, o.width, o.height,
+               o.clear ? ", clear days" : "", records.size(), (out / "manifest.jsonl").string().c_str(), seconds);
   for (const auto& [key, n] : counts) std::fprintf(stderr, " %s %d,", key.c_str(), n);
   std::fprintf(stderr, "\n");
   return 0;
@@ -111,16 +103,21 @@ int run(const fs::path& out, int frames, uint64_t seed) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Write synthetic labelled driving frames (PNG) and a navee manifest for the demo"};
-  std::string out;
-  int frames = 24;
-  uint64_t seed = 1;
-  app.add_option("--out,-o", out, "output folder (frames/*.png and manifest.jsonl)")->required();
-  app.add_option("--frames", frames, "number of frames")->capture_default_str();
-  app.add_option("--seed", seed, "random seed")->capture_default_str();
+  CLI::App app{"Write synthetic labelled driving frames (PNG) and a navee manifest for the shipped tasks"};
+  Options o;
+  app.add_option("--out,-o", o.out, "output folder (frames/*.png and manifest.jsonl)")->required();
+  app.add_option("--frames", o.frames, "number of frames")->capture_default_str();
+  app.add_option("--seed", o.seed, "random seed")->capture_default_str();
+  app.add_option("--width", o.width, "frame width in pixels (320..4096)")->capture_default_str();
+  app.add_option("--height", o.height, "frame height in pixels (180..4096)")->capture_default_str();
+  app.add_flag("--clear", o.clear, "every frame a clear day without occluders (default: varied lighting, weather, "
+                                   "noise, blur, occlusion)");
+  app.add_flag("--all-negatives", o.all_negatives,
+               "CODA-style object records: every object is a 'no' for each other category's task");
+  app.add_option("--threads", o.threads, "rendering threads (0: all cores)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
-    return run(out, frames, seed);
+    return run(o);
   } catch (const navee::Error& e) {
     std::fprintf(stderr, "navee-demo-scenes: error: %s\n", e.what());
     return 1;

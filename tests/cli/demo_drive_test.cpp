@@ -103,7 +103,6 @@ TEST(DemoDrive, FramesShowTheLightsAndCrosswalksOfTheMap) {
       EXPECT_TRUE(b.x >= 0 && b.y >= 0 && b.x + b.width <= 640 && b.y + b.height <= 360) << roi.task;
       if (roi.task == "pedestrian") {
         ++people;
-        EXPECT_GT(test::pedestrian_share(image, b, person == "yes"), 0.1) << "pedestrian " << person;
         continue;
       }
       ASSERT_EQ(roi.task, "traffic_light_state");

@@ -1,7 +1,7 @@
 // The demo's generated assets, through the tools' binaries as scripts/demo runs them: navee-demo-scenes
 // writes frames and a manifest that loads cleanly against the shipped tasks, whose boxes sit on the
-// objects they label (the lit lamp in a light's box has the label's colour, a pedestrian's box holds the
-// pedestrian) and whose bytes depend only on the seed; navee-random-llama --preset tiny-llava and navee-random-mmproj make a pair that `navee run`
+// objects they label (the lit lamp in a light's box has the label's colour), with balanced labels for every
+// shipped task, and whose bytes depend only on the seed; navee-random-llama --preset tiny-llava and navee-random-mmproj make a pair that `navee run`
 // answers with, and whose vocabulary scores every shipped task.
 
 #include <navee/core/dtype.hpp>
@@ -50,13 +50,11 @@ ManifestLoadOptions strict_against_shipped_tasks() {
   return o;
 }
 
-using test::brightest_channel;
-using test::lamp_colour;
-using test::pedestrian_share;
-
 TEST(DemoScenes, ManifestLoadsAgainstTheShippedTasksAndBoxesHoldTheirLights) {
   test::TempDir dir;
-  const auto r = run_tool("navee-demo-scenes", {"--out", (dir / "scenes").string(), "--frames", "8", "--seed", "3"});
+  // Clear days, so that the lamps can be measured; the varied conditions are the library's tests' business.
+  const auto r = run_tool("navee-demo-scenes", {"--out", (dir / "scenes").string(), "--frames", "8", "--seed", "3",
+                                                "--clear", "--threads", "2"});
   ASSERT_EQ(r.exit_code, 0) << r.out;
 
   const Manifest m = load_manifest(dir / "scenes" / "manifest.jsonl", strict_against_shipped_tasks());
@@ -70,50 +68,34 @@ TEST(DemoScenes, ManifestLoadsAgainstTheShippedTasksAndBoxesHoldTheirLights) {
     const ImageRGB8& image = images.at(rec.image);
     ASSERT_EQ(image.width, 640);
     ASSERT_EQ(image.height, 360);
-    if (rec.task == "waymo_person") {
+    if (rec.task == "waymo_person" || rec.task == "waymo_vehicle") {
       EXPECT_FALSE(rec.box) << rec.id << ": a frame-level record";
       continue;
     }
-    if (rec.task == "pedestrian") {
-      // CODA-style object record: the box holds the pedestrian or, for "no", the traffic cone.
-      ASSERT_TRUE(rec.box) << rec.id;
-      EXPECT_GT(pedestrian_share(image, *rec.box, rec.label == "yes"), 0.1) << rec.id << " (" << rec.label << ")";
-      continue;
-    }
-    ASSERT_EQ(rec.task, "traffic_light_state") << rec.id;
     ASSERT_TRUE(rec.box) << rec.id;
     const BoundingBox& b = *rec.box;
     ASSERT_TRUE(b.x >= 0 && b.y >= 0 && b.x + b.width <= 640 && b.y + b.height <= 360) << rec.id;
-    // The housing is dark at its corners.
-    const uint8_t* corner = image.at(static_cast<int>(b.x) + 2, static_cast<int>(b.y) + 2);
+    if (rec.task != "traffic_light_state") continue;  // object boxes against pixels: tests/demo/
+    // The housing is dark at its corners, and the lamps show the label.
+    const uint8_t* corner = image.at(static_cast<int>(b.x) + 1, static_cast<int>(b.y) + 1);
     EXPECT_LT(std::max({corner[0], corner[1], corner[2]}), 70) << rec.id;
-
-    const std::vector<std::string> order = {"red", "yellow", "green"};
-    for (int k = 0; k < 3; ++k) {
-      const auto c = lamp_colour(image, b, k);
-      const bool lit = rec.label == order[static_cast<size_t>(k)];
-      if (!lit) {
-        EXPECT_LT(brightest_channel(c), 110) << rec.id << " lamp " << k << " should be dark";
-        continue;
-      }
-      EXPECT_GT(brightest_channel(c), 180) << rec.id << " lamp " << k << " should be lit";
-      const bool colour_fits = k == 0   ? c[0] > 2 * c[1]
-                               : k == 1 ? c[0] > 1.5 * c[2] && c[1] > 1.5 * c[2]
-                                        : c[1] > 1.5 * c[0];
-      EXPECT_TRUE(colour_fits) << rec.id << ": lamp " << k << " is " << c[0] << "," << c[1] << "," << c[2];
+    if (std::min(b.width, b.height) >= 12) {
+      EXPECT_EQ(test::lamps_show(image, b, rec.label), "") << rec.id;
     }
   }
   EXPECT_EQ(images.size(), 8u);
-  EXPECT_EQ(counts["waymo_person/yes"], 4);
-  EXPECT_EQ(counts["waymo_person/no"], 4);
-  EXPECT_EQ(counts["pedestrian/yes"], 4);
-  EXPECT_EQ(counts["pedestrian/no"], 4);
-  // Lamp states are dealt out evenly: no two counts differ by more than one.
+  // Two aligned blocks of 4 frames: the frame tasks exactly half yes; a "no" for every "yes" per object task.
+  for (const char* task : {"waymo_person", "waymo_vehicle"}) {
+    EXPECT_EQ(counts[std::string(task) + "/yes"], 4) << task;
+    EXPECT_EQ(counts[std::string(task) + "/no"], 4) << task;
+  }
+  for (const char* task : {"pedestrian", "cyclist", "vehicle", "animal"})
+    EXPECT_EQ(counts[std::string(task) + "/yes"], counts[std::string(task) + "/no"]) << task;
+  // Lamp states are dealt out evenly: equal counts.
   std::vector<int> light_counts;
   for (const char* l : {"red", "yellow", "green", "off"}) light_counts.push_back(counts[std::string("traffic_light_state/") + l]);
-  EXPECT_LE(*std::max_element(light_counts.begin(), light_counts.end()) -
-                *std::min_element(light_counts.begin(), light_counts.end()),
-            1);
+  EXPECT_EQ(*std::max_element(light_counts.begin(), light_counts.end()),
+            *std::min_element(light_counts.begin(), light_counts.end()));
 }
 
 TEST(DemoScenes, SameSeedSameBytesOtherSeedOtherScenes) {

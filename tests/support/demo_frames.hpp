@@ -1,6 +1,6 @@
 #pragma once
 // Pixel checks of the demo generators' frames (tools/demo_scene.hpp draws them for navee-demo-scenes and
-// navee-demo-drive alike): whether a box holds what its label says, measured the way the scenes are drawn.
+// navee-demo-drive alike): whether a light's box shows what its label says, measured the way it is drawn.
 
 #include <navee/core/image.hpp>
 #include <navee/io/manifest.hpp>
@@ -10,19 +10,25 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <string>
 
 namespace navee::test {
 
-// Mean colour of a ring inside lamp k of a housing (three lamps stacked, as the generator draws them):
-// the ring avoids the lit lamp's whitish core and the housing around the lamp.
+// Mean colour of a ring inside lamp k of a housing (three lamps, as the generator draws them: stacked,
+// red on top, in a tall box; side by side, red on the left, in a wide one): the ring avoids the lit
+// lamp's whitish core and the housing around the lamp.
 inline std::array<double, 3> lamp_colour(const ImageRGB8& image, const BoundingBox& box, int k) {
-  const double cx = box.x + box.width / 2.0, cy = box.y + box.height * (k + 0.5) / 3.0, r = box.width * 0.34;
+  const bool horizontal = box.width > box.height;
+  const double across = horizontal ? box.height : box.width;
+  const double cx = horizontal ? box.x + box.width * (k + 0.5) / 3.0 : box.x + box.width / 2.0;
+  const double cy = horizontal ? box.y + box.height / 2.0 : box.y + box.height * (k + 0.5) / 3.0;
+  const double r = across * 0.34;
   std::array<double, 3> sum{};
   int n = 0;
   for (int y = static_cast<int>(cy - r); y <= static_cast<int>(cy + r); ++y)
     for (int x = static_cast<int>(cx - r); x <= static_cast<int>(cx + r); ++x) {
       const double d = std::hypot(x + 0.5 - cx, y + 0.5 - cy);
-      if (d < 0.55 * r || d > 0.85 * r) continue;
+      if (d < 0.55 * r || d > 0.85 * r || x < 0 || y < 0 || x >= image.width || y >= image.height) continue;
       const uint8_t* p = image.at(x, y);
       for (int c = 0; c < 3; ++c) sum[static_cast<size_t>(c)] += p[c];
       ++n;
@@ -46,13 +52,27 @@ double share_of_pixels(const ImageRGB8& image, const BoundingBox& b, Match match
   return n == 0 ? 0.0 : static_cast<double>(hits) / n;
 }
 
-// The share of a pedestrian box's pixels in what its label puts there: a person's dark blue coat, or for
-// "no" the traffic cone's orange.
-inline double pedestrian_share(const ImageRGB8& image, const BoundingBox& b, bool person) {
-  return share_of_pixels(image, b, [&](const uint8_t* p) {
-    return person ? std::abs(p[0] - 48) < 10 && std::abs(p[1] - 52) < 10 && std::abs(p[2] - 72) < 10
-                  : p[0] > 200 && p[1] > 80 && p[1] < 140 && p[2] < 70;
-  });
+// Whether the lamps of a housing show `label` (red | yellow | green | off): the lit lamp bright and of its
+// colour, the others dark; "" when they do, else what is wrong. Far lights (a lamp ring of a few
+// pixels) are measured all the same: the generator draws them at 8 px across and more.
+inline std::string lamps_show(const ImageRGB8& image, const BoundingBox& b, const std::string& label) {
+  static const char* kOrder[] = {"red", "yellow", "green"};
+  for (int k = 0; k < 3; ++k) {
+    const auto c = lamp_colour(image, b, k);
+    const bool lit = label == kOrder[k];
+    const std::string what = std::string("lamp ") + kOrder[k] + " (" + std::to_string(static_cast<int>(c[0])) + "," +
+                             std::to_string(static_cast<int>(c[1])) + "," + std::to_string(static_cast<int>(c[2])) + ")";
+    if (!lit) {
+      if (brightest_channel(c) >= 110) return what + " should be dark under " + label;
+      continue;
+    }
+    if (brightest_channel(c) <= 180) return what + " should be lit";
+    const bool colour_fits = k == 0   ? c[0] > 2 * c[1]
+                             : k == 1 ? c[0] > 1.5 * c[2] && c[1] > 1.5 * c[2]
+                                      : c[1] > 1.5 * c[0];
+    if (!colour_fits) return what + " is not " + label;
+  }
+  return "";
 }
 
 }  // namespace navee::test
