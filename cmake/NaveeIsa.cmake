@@ -1,6 +1,6 @@
-# Per-ISA kernel files. A file named *_avx2.cpp, *_avx512.cpp or *_neon.cpp is compiled with that ISA's
-# flags only; the rest of the binary stays baseline, and src/kernels/cpu_features picks the variant at run
-# time. On a target that cannot run an ISA its files are left out of the build altogether.
+# Per-ISA kernel files. A file named *_avx2.cpp, *_avx512bw.cpp, *_avx512.cpp or *_neon.cpp is compiled
+# with that ISA's flags only; the rest of the binary stays baseline, and src/kernels/cpu_features picks
+# the variant at run time. On a target that cannot run an ISA its files are left out of the build altogether.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   set(NAVEE_ARCH_X86 ON)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64|arm64|ARM64")
@@ -9,6 +9,8 @@ endif()
 
 set(NAVEE_AVX2_FLAGS -mavx2 -mfma -mf16c -mbmi2)
 set(NAVEE_AVX512_FLAGS -mavx512f -mavx512bw -mavx512vl -mavx512dq -mavx512vnni -mavx512bf16 -mavx2 -mfma -mf16c -mbmi2)
+# AVX-512 integer SIMD without VNNI/BF16 (Skylake-SP class): kernels that must run where vpdpbusd does not.
+set(NAVEE_AVX512BW_FLAGS -mavx512f -mavx512bw -mavx512vl -mavx512dq -mavx2 -mfma -mf16c -mbmi2)
 set(NAVEE_NEON_FLAGS -march=armv8.2-a+dotprod+fp16)
 
 # navee_isa_sources(OUT_VAR file...) keeps the files this target can build and sets their flags.
@@ -18,6 +20,11 @@ function(navee_isa_sources out)
     if(f MATCHES "_avx2\\.cpp$")
       if(NAVEE_ARCH_X86)
         set_source_files_properties(${f} PROPERTIES COMPILE_OPTIONS "${NAVEE_AVX2_FLAGS}")
+        list(APPEND kept ${f})
+      endif()
+    elseif(f MATCHES "_avx512bw\\.cpp$")
+      if(NAVEE_ARCH_X86)
+        set_source_files_properties(${f} PROPERTIES COMPILE_OPTIONS "${NAVEE_AVX512BW_FLAGS}")
         list(APPEND kept ${f})
       endif()
     elseif(f MATCHES "_avx512\\.cpp$")

@@ -7,9 +7,11 @@
 #include <navee/kernels/cpu_features.hpp>
 #include <navee/kernels/matmul.hpp>
 
+#include "gemm_q8.hpp"
 #include "vec_dot.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <vector>
 
 namespace navee {
@@ -25,6 +27,9 @@ constexpr int64_t kTileTokens = 64;
 constexpr int64_t kTileRows = 16;
 // Fewest rows per thread: below this the hand-off costs more than the work.
 constexpr int64_t kRowGrain = 16;
+// Fewest tokens for the interleaved GEMM (gemm_q8.hpp): its conversion of each row group is paid once
+// per call, so it wins from a few token columns on; decode keeps the streaming vec_dot kernels.
+constexpr int64_t kGemmMinTokens = 8;
 
 TypeKernels checked_kernels(const WeightMatrix& w, const char* what) {
   const auto known = dtype_info(static_cast<uint32_t>(w.type));
@@ -64,6 +69,37 @@ void check_output(const char* what, const float* x, const float* out, int64_t n_
   if (n_tokens > 1 && out_stride < width) fail("{}: out_stride {} is less than {} outputs per token", what, out_stride, width);
 }
 
+// The interleaved GEMM (gemm_q8.hpp) where the type, the ISA and the token count call for it: rows
+// `ids` of w (all rows when ids is null), outputs at out + t * out_stride + i. Threads take whole row
+// groups; each packs a group into its own buffer and runs every token over it. False: not taken.
+bool run_gemm(const WeightMatrix& w, const TypeKernels& k, const QuantizedActivations& act, int64_t n_tokens,
+              const int32_t* ids, int64_t n_out, float* out, int64_t out_stride, ThreadPool& pool) {
+  kernels::Q8Gemm gemm;
+  if (n_tokens < kGemmMinTokens || n_tokens > INT32_MAX ||
+      !kernels::q8_gemm(w.type, kernels::gemm_path(active_isa()), gemm) || gemm.act_type != k.act_type) {
+    return false;
+  }
+  const size_t w_stride = w.row_bytes();
+  const int64_t n_groups = (n_out + gemm.rows - 1) / gemm.rows;
+  const size_t packed_bytes = gemm.packed_bytes(w.cols);
+  pool.parallel_for(n_groups, 1, [&](int64_t group_begin, int64_t group_end) {
+    std::vector<std::byte> packed(packed_bytes);
+    std::vector<const std::byte*> rows(static_cast<size_t>(gemm.rows));
+    for (int64_t grp = group_begin; grp < group_end; ++grp) {
+      const int64_t i0 = grp * gemm.rows;
+      const int n_rows = static_cast<int>(std::min<int64_t>(gemm.rows, n_out - i0));
+      for (int i = 0; i < n_rows; ++i) {
+        const int64_t r = ids != nullptr ? ids[i0 + i] : i0 + i;
+        rows[static_cast<size_t>(i)] = w.data + static_cast<size_t>(r) * w_stride;
+      }
+      gemm.pack(w.cols, rows.data(), n_rows, packed.data());
+      gemm.run(w.cols, packed.data(), n_rows, act.row(0), act.row_bytes, static_cast<int>(n_tokens), out + i0,
+               out_stride);
+    }
+  });
+  return true;
+}
+
 }  // namespace
 
 void matmul(const WeightMatrix& w, const float* x, int64_t n_tokens, float* out, int64_t out_stride,
@@ -73,6 +109,8 @@ void matmul(const WeightMatrix& w, const float* x, int64_t n_tokens, float* out,
   if (n_tokens == 0 || w.rows == 0) return;
   const QuantizedActivations act(k, x, w.cols, n_tokens, pool);
   const size_t w_stride = w.row_bytes();
+
+  if (run_gemm(w, k, act, n_tokens, nullptr, w.rows, out, out_stride, pool)) return;
 
   pool.parallel_for(w.rows, kRowGrain, [&](int64_t row_begin, int64_t row_end) {
     for (int64_t r0 = row_begin; r0 < row_end; r0 += kTileRows) {
@@ -97,6 +135,7 @@ void matmul_rows(const WeightMatrix& w, std::span<const int32_t> row_ids, const 
   }
   if (n_tokens == 0 || n_ids == 0) return;
   const QuantizedActivations act(k, x, w.cols, n_tokens, pool);
+  if (run_gemm(w, k, act, n_tokens, row_ids.data(), n_ids, out, out_stride, pool)) return;
   const size_t w_stride = w.row_bytes();
 
   pool.parallel_for(n_ids, 1, [&](int64_t begin, int64_t end) {

@@ -314,6 +314,9 @@ inline void register_x86_common(DType type, TypeKernels& out) {
     case DType::Q6_K: out.dot_tile = tile<KQ6_K>; break;
     default: break;
   }
+  // The activation formats' SIMD quantizers (same bytes as the scalar ones; act_quant_avx2.cpp).
+  if (out.act_type == DType::Q8_0) out.act_quant = act_quant_q8_0_avx2;
+  if (out.act_type == DType::Q8_K) out.act_quant = act_quant_q8_K_avx2;
 }
 
 }  // namespace
