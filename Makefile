@@ -28,7 +28,7 @@ test-unit: build
 # One clang build serves two checks: the parser and kernel tests under AddressSanitizer +
 # UndefinedBehaviorSanitizer, and a short libFuzzer run of every fuzz target (same instrumentation).
 SANITIZE_TARGETS := navee_tests_parser_kernels navee_fuzz_all
-SANITIZE_AREAS := ^(core|kernels|gguf|quant|nav|io|ros)$$
+SANITIZE_AREAS := ^(core|kernels|gguf|quant|nav|io|ros|hf)$$
 test-sanitize:
 	CC=clang CXX=clang++ cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNAVEE_WERROR=ON \
 	  -DNAVEE_FUZZ=ON -DNAVEE_BUILD_APPS=OFF -DNAVEE_BUILD_BENCH=OFF >/dev/null

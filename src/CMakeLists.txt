@@ -33,6 +33,10 @@ if(NOT NAVEE_KERNELS_ONLY)
 
   navee_module(navee_model model)
   target_link_libraries(navee_model PUBLIC navee_gguf navee_kernels)
+  # Byte-level BPE pre-tokenizers: the regexes of tokenizer.json / llama.cpp (\p{L}, \p{N}, lookahead) run
+  # on ICU's regex engine (Debian's libicu-dev).
+  find_package(ICU REQUIRED COMPONENTS uc i18n)
+  target_link_libraries(navee_model PRIVATE ICU::uc ICU::i18n)
 
   find_package(pugixml REQUIRED)
   find_package(PkgConfig REQUIRED)
@@ -40,6 +44,9 @@ if(NOT NAVEE_KERNELS_ONLY)
   find_package(GeographicLib REQUIRED)
   find_package(yaml-cpp REQUIRED)
   find_package(nlohmann_json REQUIRED)
+  # Hugging Face input: safetensors (single and sharded), config.json and tokenizer.json -> GGUF (navee convert).
+  navee_module(navee_hf hf)
+  target_link_libraries(navee_hf PUBLIC navee_gguf PRIVATE nlohmann_json::nlohmann_json)
   navee_module(navee_nav nav)
   target_link_libraries(navee_nav PUBLIC navee_core PRIVATE pugixml::pugixml ${GeographicLib_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json)
   target_include_directories(navee_nav PRIVATE ${GeographicLib_INCLUDE_DIRS})
@@ -133,5 +140,6 @@ if(NOT NAVEE_KERNELS_ONLY)
 
   # Umbrella target for applications.
   add_library(navee INTERFACE)
-  target_link_libraries(navee INTERFACE navee_autoware navee_runtime navee_ee navee_model navee_nav navee_io navee_ros)
+  target_link_libraries(navee INTERFACE navee_autoware navee_runtime navee_ee navee_model navee_nav navee_io navee_ros
+                                  navee_hf)
 endif()

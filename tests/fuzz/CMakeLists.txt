@@ -1,7 +1,7 @@
 # libFuzzer targets (NAVEE_FUZZ=ON). Every tests/fuzz/fuzz_<area>_<what>.cpp becomes its own executable in
 # <build>/fuzz/, linked against the library of its area:
 #   fuzz_gguf_*  -> navee_gguf     fuzz_osm_* -> navee_nav     fuzz_image_*, fuzz_dataset_*, fuzz_tfrecord_*,
-#   fuzz_waymo_* -> navee_io       fuzz_cdr_*, fuzz_bag_* -> navee_ros
+#   fuzz_waymo_* -> navee_io       fuzz_cdr_*, fuzz_bag_* -> navee_ros     fuzz_safetensors_* -> navee_hf
 # A target whose library does not exist (yet) is skipped with a message. scripts/run-fuzzers runs them all.
 #
 # The libraries must be instrumented too (-fsanitize=fuzzer-no-link,address,undefined); cmake/NaveeFuzz.cmake
@@ -23,8 +23,10 @@ foreach(src IN LISTS fuzz_sources)
     set(lib navee_io)
   elseif(name MATCHES "^fuzz_(cdr|bag)_")
     set(lib navee_ros)
+  elseif(name MATCHES "^fuzz_safetensors_")
+    set(lib navee_hf)
   else()
-    message(FATAL_ERROR "${src}: fuzz targets are named fuzz_gguf_*, fuzz_osm_*, fuzz_image_*, fuzz_dataset_*, fuzz_tfrecord_*, fuzz_waymo_*, fuzz_cdr_* or fuzz_bag_* "
+    message(FATAL_ERROR "${src}: fuzz targets are named fuzz_gguf_*, fuzz_osm_*, fuzz_image_*, fuzz_dataset_*, fuzz_tfrecord_*, fuzz_waymo_*, fuzz_cdr_*, fuzz_bag_* or fuzz_safetensors_* "
                         "(the prefix picks the library to link)")
   endif()
   if(NOT TARGET ${lib})
