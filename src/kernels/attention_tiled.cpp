@@ -1,0 +1,109 @@
+// Tiled full attention (include/navee/kernels/attention_tiled.hpp). One work item = one head and a block of
+// kQueryPanels token panels of queries:
+//   Q block packed once ([hd][MR] per panel);
+//   per tile of kTile positions: K tile packed transposed ([hd][NR]); S = Q K^T (micro-kernel, kc = hd);
+//   online softmax over S -> P packed [position][MR]; O = alpha O + P V (micro-kernel, kc = positions,
+//   V read in place: its rows are already [position][dim]);
+//   out = O / l.
+#include <navee/core/error.hpp>
+#include <navee/kernels/attention_tiled.hpp>
+
+#include "kernels/gemm_kernel.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <vector>
+
+namespace navee {
+
+namespace {
+
+constexpr int64_t kTile = 64;         // positions per K/V tile (a multiple of every NR)
+constexpr int64_t kQueryRows = 48;    // about this many queries per work item (rounded to panels)
+
+}  // namespace
+
+void attention_tiled(const float* q, const float* k, const float* v, float* out, const AttentionShape& s,
+                     ThreadPool& pool) {
+  const kernels::GemmKernels* kp = kernels::gemm_kernels_active();
+  if (kp == nullptr || !kernels::attention_tiled_fits(*kp, s)) {
+    attention(q, k, v, out, s, pool);
+    return;
+  }
+  kernels::attention_tiled_with(*kp, q, k, v, out, s, pool);
+}
+
+namespace kernels {
+
+bool attention_tiled_fits(const GemmKernels& k, const AttentionShape& s) {
+  return !s.causal && s.head_dim > 0 && s.head_dim % k.nr == 0 && kTile % k.nr == 0;
+}
+
+void attention_tiled_with(const GemmKernels& kn, const float* q, const float* k, const float* v, float* out,
+                          const AttentionShape& s, ThreadPool& pool) {
+  if (!attention_tiled_fits(kn, s))
+    fail("attention_tiled: causal {} / head_dim {}: needs full attention and head_dim a multiple of {}", s.causal,
+         s.head_dim, kn.nr);
+  if (s.n_q < 0 || s.n_kv <= 0 || s.n_heads <= 0 || s.n_kv_heads <= 0 || s.n_heads % s.n_kv_heads != 0)
+    fail("attention_tiled: n_q {}, n_kv {}, n_heads {}, n_kv_heads {}: need n_kv > 0 and heads a multiple of kv heads",
+         s.n_q, s.n_kv, s.n_heads, s.n_kv_heads);
+  if (s.n_q == 0) return;
+  const int64_t hd = s.head_dim, mr = kn.mr, nr = kn.nr;
+  const int64_t q_stride = s.n_heads * hd, kv_stride = s.n_kv_heads * hd;
+  const int64_t group = s.n_heads / s.n_kv_heads;
+  const int64_t panels = std::max<int64_t>(1, kQueryRows / mr);
+  const int64_t block = panels * mr;
+  const int64_t n_blocks = (s.n_q + block - 1) / block;
+
+  pool.parallel_for(s.n_heads * n_blocks, 1, [&](int64_t begin, int64_t end) {
+    std::vector<float> qp(static_cast<size_t>(block * hd)), kt(static_cast<size_t>(kTile * hd));
+    std::vector<float> sc(static_cast<size_t>(block * kTile)), p(static_cast<size_t>(block * kTile));
+    std::vector<float> o(static_cast<size_t>(block * hd)), m(static_cast<size_t>(block)),
+        l(static_cast<size_t>(block)), alpha(static_cast<size_t>(block));
+    for (int64_t item = begin; item < end; ++item) {
+      const int64_t h = item / n_blocks, q0 = (item % n_blocks) * block;
+      const int64_t nq = std::min(block, s.n_q - q0);
+      const float* kh = k + (h / group) * hd;
+      const float* vh = v + (h / group) * hd;
+      for (int64_t pi = 0; pi < panels; ++pi) {
+        const int64_t rows = std::clamp<int64_t>(nq - pi * mr, 0, mr);
+        kn.pack_a(q + (q0 + pi * mr) * q_stride + h * hd, q_stride, static_cast<int>(rows), hd,
+                  ActRounding::None, qp.data() + pi * hd * mr);
+      }
+      std::fill(o.begin(), o.end(), 0.0f);
+      std::fill(m.begin(), m.end(), -std::numeric_limits<float>::infinity());
+      std::fill(l.begin(), l.end(), 0.0f);
+      for (int64_t j0 = 0; j0 < s.n_kv; j0 += kTile) {
+        const int64_t nj = std::min(kTile, s.n_kv - j0);
+        const int64_t n_sub = (nj + nr - 1) / nr;
+        for (int64_t sub = 0; sub < n_sub; ++sub)
+          kn.pack_b(reinterpret_cast<const std::byte*>(kh + (j0 + sub * nr) * kv_stride), kv_stride * sizeof(float),
+                    DType::F32, static_cast<int>(std::min(nr, nj - sub * nr)), 0, hd, kt.data() + sub * hd * nr);
+        for (int64_t sub = 0; sub < n_sub; ++sub)
+          for (int64_t pi = 0; pi < panels; ++pi)
+            kn.micro(hd, qp.data() + pi * hd * mr, kt.data() + sub * hd * nr, nr, sc.data() + pi * mr * kTile + sub * nr,
+                     kTile, false);
+        kn.online_softmax(sc.data(), kTile, static_cast<int>(block), nj, kTile, s.scale, m.data(), l.data(),
+                          alpha.data(), p.data());
+        for (int64_t i = 0; i < block; ++i) {
+          float* row = o.data() + i * hd;
+          const float a = alpha[static_cast<size_t>(i)];
+          for (int64_t d = 0; d < hd; ++d) row[d] *= a;
+        }
+        for (int64_t pi = 0; pi < panels; ++pi)
+          for (int64_t d0 = 0; d0 < hd; d0 += nr)
+            kn.micro(nj, p.data() + pi * kTile * mr, vh + j0 * kv_stride + d0, kv_stride, o.data() + pi * mr * hd + d0,
+                     hd, true);
+      }
+      for (int64_t i = 0; i < nq; ++i) {
+        const float inv = 1.0f / l[static_cast<size_t>(i)];
+        const float* row = o.data() + i * hd;
+        float* dst = out + (q0 + i) * q_stride + h * hd;
+        for (int64_t d = 0; d < hd; ++d) dst[d] = row[d] * inv;
+      }
+    }
+  });
+}
+
+}  // namespace kernels
+}  // namespace navee

@@ -1,0 +1,107 @@
+// AVX-512 policy of the packed GEMM (gemm_kernel.hpp): 12 tokens x 32 outputs per micro-tile, 24 of the
+// 32 zmm registers as accumulators. Only AVX-512F instructions (plus F16C's 512-bit form), so it also runs
+// on AVX-512 CPUs without VNNI/BF16, which navee's `avx512` kernel table does not take.
+
+#if defined(__GNUC__) && !defined(__clang__)  // GCC 12 only: false positives in its AVX-512 headers
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
+
+#include "kernels/gemm_kernel.hpp"
+
+#include <immintrin.h>
+
+#include <cmath>
+
+namespace navee::kernels {
+namespace {
+
+struct Avx512Policy {
+  static constexpr int W = 16, MR = 12, NR = 32;
+  using V = __m512;
+  static V zero() { return _mm512_setzero_ps(); }
+  static V load(const float* p) { return _mm512_loadu_ps(p); }
+  static void store(float* p, V v) { _mm512_storeu_ps(p, v); }
+  static V bcast(const float* p) { return _mm512_set1_ps(*p); }
+  static V fmadd(V a, V b, V c) { return _mm512_fmadd_ps(a, b, c); }
+  static V set1(float f) { return _mm512_set1_ps(f); }
+  static V add(V a, V b) { return _mm512_add_ps(a, b); }
+  static V sub(V a, V b) { return _mm512_sub_ps(a, b); }
+  static float hsum(V v) { return _mm512_reduce_add_ps(v); }
+  static float exp1(float x) { return std::exp(x); }
+  // exp(x) for x <= 0 (softmax): x = n ln2 + r, Cephes' degree-6 polynomial in r; below ln(FLT_MIN) -> 0.
+  static V exp(V x) {
+    const __mmask16 keep = _mm512_cmp_ps_mask(x, _mm512_set1_ps(-87.33654f), _CMP_GE_OQ);
+    x = _mm512_max_ps(_mm512_min_ps(x, _mm512_set1_ps(88.0f)), _mm512_set1_ps(-87.33654f));
+    const __m512 n = _mm512_roundscale_ps(_mm512_mul_ps(x, _mm512_set1_ps(1.44269504088896341f)),
+                                          _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    __m512 r = _mm512_fnmadd_ps(n, _mm512_set1_ps(0.693359375f), x);
+    r = _mm512_fnmadd_ps(n, _mm512_set1_ps(-2.12194440e-4f), r);
+    __m512 y = _mm512_set1_ps(1.9875691500e-4f);
+    y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(1.3981999507e-3f));
+    y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(8.3334519073e-3f));
+    y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(4.1665795894e-2f));
+    y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(1.6666665459e-1f));
+    y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(5.0000001201e-1f));
+    y = _mm512_fmadd_ps(y, _mm512_mul_ps(r, r), _mm512_add_ps(r, _mm512_set1_ps(1.0f)));
+    const __m512i e = _mm512_slli_epi32(_mm512_add_epi32(_mm512_cvtps_epi32(n), _mm512_set1_epi32(127)), 23);
+    return _mm512_maskz_mul_ps(keep, y, _mm512_castsi512_ps(e));
+  }
+  static V load_row(DType type, const std::byte* p) {
+    switch (type) {
+      case DType::F16: return _mm512_cvtph_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
+      case DType::BF16:
+        return _mm512_castsi512_ps(
+            _mm512_slli_epi32(_mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p))), 16));
+      default: return _mm512_loadu_ps(reinterpret_cast<const float*>(p));
+    }
+  }
+  // 16 x 16 transpose in four shuffle stages.
+  static void transpose(V (&r)[16]) {
+    __m512 t[16];
+    for (int i = 0; i < 16; i += 2) {
+      t[i] = _mm512_unpacklo_ps(r[i], r[i + 1]);
+      t[i + 1] = _mm512_unpackhi_ps(r[i], r[i + 1]);
+    }
+    for (int i = 0; i < 16; i += 4) {
+      r[i] = _mm512_shuffle_ps(t[i], t[i + 2], 0x44);
+      r[i + 1] = _mm512_shuffle_ps(t[i], t[i + 2], 0xee);
+      r[i + 2] = _mm512_shuffle_ps(t[i + 1], t[i + 3], 0x44);
+      r[i + 3] = _mm512_shuffle_ps(t[i + 1], t[i + 3], 0xee);
+    }
+    // r[4q + c] now holds, per 128-bit lane L, column 4L + c of rows 4q .. 4q + 3.
+    for (int c = 0; c < 4; ++c) {
+      t[c] = _mm512_shuffle_f32x4(r[c], r[4 + c], 0x88);
+      t[4 + c] = _mm512_shuffle_f32x4(r[c], r[4 + c], 0xdd);
+      t[8 + c] = _mm512_shuffle_f32x4(r[8 + c], r[12 + c], 0x88);
+      t[12 + c] = _mm512_shuffle_f32x4(r[8 + c], r[12 + c], 0xdd);
+    }
+    for (int c = 0; c < 4; ++c) {
+      r[c] = _mm512_shuffle_f32x4(t[c], t[8 + c], 0x88);
+      r[8 + c] = _mm512_shuffle_f32x4(t[c], t[8 + c], 0xdd);
+      r[4 + c] = _mm512_shuffle_f32x4(t[4 + c], t[12 + c], 0x88);
+      r[12 + c] = _mm512_shuffle_f32x4(t[4 + c], t[12 + c], 0xdd);
+    }
+  }
+  static void round_f16(const float* x, float* out) {
+    _mm512_storeu_ps(out, _mm512_cvtph_ps(_mm512_cvtps_ph(_mm512_loadu_ps(x), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC)));
+  }
+  static void round_bf16(const float* x, float* out) {
+    const __m512i b = _mm512_castps_si512(_mm512_loadu_ps(x));
+    const __m512i odd = _mm512_and_si512(_mm512_srli_epi32(b, 16), _mm512_set1_epi32(1));
+    __m512i r = _mm512_add_epi32(b, _mm512_add_epi32(odd, _mm512_set1_epi32(0x7fff)));
+    r = _mm512_and_si512(r, _mm512_set1_epi32(static_cast<int>(0xffff0000u)));
+    // NaN stays NaN, quietened (f32_to_bf16's rule: top half | 0x40).
+    const __mmask16 nan = _mm512_cmp_epi32_mask(_mm512_and_si512(b, _mm512_set1_epi32(0x7fffffff)),
+                                                _mm512_set1_epi32(0x7f800000), _MM_CMPINT_NLE);
+    const __m512i q = _mm512_or_si512(_mm512_and_si512(b, _mm512_set1_epi32(static_cast<int>(0xffff0000u))),
+                                      _mm512_set1_epi32(0x00400000));
+    _mm512_storeu_ps(out, _mm512_castsi512_ps(_mm512_mask_mov_epi32(r, nan, q)));
+  }
+};
+
+}  // namespace
+
+GemmKernels gemm_kernels_avx512() { return gemm_impl::kernels<Avx512Policy>(); }
+
+}  // namespace navee::kernels
