@@ -6,6 +6,7 @@
 #include <navee/core/error.hpp>
 #include <navee/core/thread_pool.hpp>
 #include <navee/kernels/attention_tiled.hpp>
+#include <navee/kernels/cpu_features.hpp>
 #include <navee/kernels/ops.hpp>
 
 #include <gtest/gtest.h>
