@@ -3,6 +3,7 @@
 
 #include <navee/model/tokenizer.hpp>
 
+#include "model/tokenizer_bpe.hpp"
 #include "model/tokenizer_spm.hpp"
 #include "model/tokenizer_vocab.hpp"
 
@@ -48,12 +49,15 @@ struct Fragment {
   int32_t token = -1;
 };
 
-// Cuts the text at every occurrence of a user-defined piece, longest pieces first, as llama.cpp's
-// tokenizer_st_partition does when special-token parsing is off (control and unknown pieces stay text).
-std::vector<Fragment> split_user_defined(const tokenizer_detail::Vocabulary& vocab, std::string_view text) {
+// Cuts the text at every occurrence of the given pieces, longest first, as llama.cpp's
+// tokenizer_st_partition does. SentencePiece passes the user-defined pieces (special-token parsing off:
+// control and unknown pieces stay text); byte-level BPE passes control and user-defined ones, because
+// Hugging Face matches every added token whole.
+std::vector<Fragment> split_special(const tokenizer_detail::Vocabulary& vocab, const std::vector<int32_t>& longest_first,
+                                    std::string_view text) {
   std::vector<Fragment> fragments;
   if (!text.empty()) fragments.push_back({text, -1});
-  for (const int32_t id : vocab.user_defined_longest_first) {
+  for (const int32_t id : longest_first) {
     const std::string_view piece = vocab.pieces[static_cast<size_t>(id)];
     std::vector<Fragment> next;
     for (const Fragment& f : fragments) {
@@ -85,10 +89,19 @@ std::vector<int32_t> Tokenizer::encode(std::string_view text, const EncodeOption
   std::vector<int32_t> ids;
   ids.reserve(text.size() / 3 + 4);
   if (options.add_bos) ids.push_back(impl_->bos);
+  if (impl_->bpe) {
+    // Byte-level BPE has no space prefix: add_space_prefix does not apply.
+    for (const Fragment& f : split_special(impl_->vocab, impl_->bpe->specials_longest_first, text)) {
+      if (f.token >= 0) ids.push_back(f.token);
+      else impl_->bpe->encode_fragment(impl_->vocab, f.text, ids);
+    }
+    if (options.add_eos) ids.push_back(impl_->eos);
+    return ids;
+  }
   // Like llama.cpp, an empty text adds nothing, not even the leading space piece; and the space prefix
   // goes on the first text fragment and on every fragment that follows a user-defined token.
   bool after_token = true;
-  for (const Fragment& f : split_user_defined(impl_->vocab, text)) {
+  for (const Fragment& f : split_special(impl_->vocab, impl_->vocab.user_defined_longest_first, text)) {
     if (f.token >= 0) {
       ids.push_back(f.token);
       after_token = true;
@@ -112,6 +125,16 @@ std::vector<int32_t> Tokenizer::encode(std::string_view text) const {
 
 std::string Tokenizer::decode(std::span<const int32_t> ids, bool strip_leading_space) const {
   std::string out;
+  if (impl_->bpe) {
+    // Byte-level pieces back to bytes; no prefix space was added, so there is none to strip.
+    for (const int32_t id : ids) {
+      const TokenType type = token_type(id);
+      const std::string& piece = impl_->vocab.pieces[static_cast<size_t>(id)];
+      if (type == TokenType::UserDefined) out += piece;
+      if (type == TokenType::Normal) tokenizer_detail::append_byte_level_decoded(piece, out);
+    }
+    return out;
+  }
   bool strip_pending = strip_leading_space;
   for (const int32_t id : ids) {
     const size_t before = out.size();

@@ -3,11 +3,13 @@
 
 #include <navee/model/tokenizer.hpp>
 
+#include "model/tokenizer_bpe.hpp"
 #include "model/tokenizer_vocab.hpp"
 
 #include <navee/core/error.hpp>
 #include <navee/gguf/reader.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace navee {
@@ -98,14 +100,97 @@ int32_t read_token_id(const gguf::Reader& file, std::string_view key, int32_t fa
   return static_cast<int32_t>(*v);
 }
 
+std::vector<std::string> read_string_array(const gguf::Reader& file, std::string_view key) {
+  const gguf::Array& array = require_array_of(file, key, 0);
+  std::vector<std::string> out;
+  out.reserve(array.items.size());
+  for (size_t i = 0; i < array.items.size(); ++i) {
+    const std::string* s = array.items[i].as_string();
+    if (s == nullptr) {
+      fail("{}: metadata key '{}' entry {} is of type {}, expected string", file.display_name(), key, i,
+           gguf::value_type_name(array.items[i].type()));
+    }
+    out.push_back(*s);
+  }
+  return out;
+}
+
+// Byte-level BPE (llama.cpp's "gpt2" model): merges "left right" by rank, the pre-tokenizer from navee's
+// exact steps when present, else from llama.cpp's name for it. Every control and user-defined token is
+// matched whole in the text, as Hugging Face matches added tokens. (A template so that it can name no
+// private type: ImplT is Tokenizer::Impl.)
+template <typename ImplT>
+void fill_bpe(const gguf::Reader& file, ImplT* impl) {
+  auto& vocab = impl->vocab;
+  auto bpe = std::make_shared<tokenizer_detail::BpeModel>();
+  const std::string where = file.display_name();
+  const auto merges = read_string_array(file, "tokenizer.ggml.merges");
+  bpe->merges.reserve(merges.size());
+  for (size_t rank = 0; rank < merges.size(); ++rank) {
+    const std::string& m = merges[rank];
+    const size_t sp = m.find(' ');
+    if (sp == std::string::npos || sp == 0 || sp + 1 >= m.size() || m.find(' ', sp + 1) != std::string::npos)
+      fail("{}: tokenizer.ggml.merges entry {} is '{}', expected 'left right'", where, rank, m);
+    const auto left = vocab.find(std::string_view(m).substr(0, sp));
+    const auto right = vocab.find(std::string_view(m).substr(sp + 1));
+    const auto merged = vocab.find(m.substr(0, sp) + m.substr(sp + 1));
+    if (!left || !right || !merged)
+      fail("{}: tokenizer.ggml.merges entry {} '{}' names a token the vocabulary lacks", where, rank, m);
+    const uint64_t key = (static_cast<uint64_t>(static_cast<uint32_t>(*left)) << 32) | static_cast<uint32_t>(*right);
+    // A repeated pair keeps its first (lowest) rank, as Hugging Face's merge map does.
+    bpe->merges.emplace(key, tokenizer_detail::BpeModel::Merge{static_cast<int32_t>(rank), *merged});
+  }
+  if (file.find("navee.tokenizer.pre_steps") != nullptr) {
+    bpe->pre = tokenizer_detail::PreTokenizer::from_steps(read_string_array(file, "navee.tokenizer.pre_steps"),
+                                                          where + " (navee.tokenizer.pre_steps)");
+    bpe->ignore_merges = file.get_bool("navee.tokenizer.ignore_merges").value_or(false);
+  } else {
+    const std::string pre = file.get_string("tokenizer.ggml.pre").value_or("default");
+    bpe->pre = tokenizer_detail::PreTokenizer::from_llama_name(pre, where + " (tokenizer.ggml.pre)");
+    bpe->ignore_merges = pre == "llama-bpe" || pre == "llama3";  // as llama.cpp sets it for LLaMA-3
+  }
+  for (int32_t id = 0; id < vocab.size(); ++id) {
+    const TokenType t = vocab.types[static_cast<size_t>(id)];
+    if ((t == TokenType::Control || t == TokenType::UserDefined) && !vocab.pieces[static_cast<size_t>(id)].empty())
+      bpe->specials_longest_first.push_back(id);
+  }
+  std::stable_sort(bpe->specials_longest_first.begin(), bpe->specials_longest_first.end(), [&](int32_t a, int32_t b) {
+    return vocab.pieces[static_cast<size_t>(a)].size() > vocab.pieces[static_cast<size_t>(b)].size();
+  });
+
+  const int32_t n = vocab.size();
+  // No token is implied: a BPE file names its specials (llama.cpp's GPT-2 defaults do not fit other models).
+  impl->bos = read_token_id(file, "tokenizer.ggml.bos_token_id", -1, n);
+  impl->eos = read_token_id(file, "tokenizer.ggml.eos_token_id", -1, n);
+  impl->unk = read_token_id(file, "tokenizer.ggml.unknown_token_id", -1, n);
+  impl->pad = read_token_id(file, "tokenizer.ggml.padding_token_id", -1, n);
+  impl->add_bos = file.get_bool("tokenizer.ggml.add_bos_token").value_or(false);
+  impl->add_eos = file.get_bool("tokenizer.ggml.add_eos_token").value_or(false);
+  impl->add_space_prefix = false;
+  if (impl->add_bos && impl->bos < 0)
+    fail("{}: tokenizer.ggml.add_bos_token is true but tokenizer.ggml.bos_token_id is missing", where);
+  if (impl->add_eos && impl->eos < 0)
+    fail("{}: tokenizer.ggml.add_eos_token is true but tokenizer.ggml.eos_token_id is missing", where);
+  impl->bpe = std::move(bpe);
+}
+
 }  // namespace
 
 Tokenizer Tokenizer::from_gguf(const gguf::Reader& file) {
   const auto model = file.get_string(kModelKey);
   if (!model) fail("{}: metadata key '{}' is missing (no tokenizer)", file.display_name(), kModelKey);
-  if (*model != "llama") {
-    fail("{}: tokenizer model '{}' ({}) is not supported; only 'llama' (SentencePiece) is", file.display_name(),
-         *model, kModelKey);
+  if (*model != "llama" && *model != "gpt2") {
+    fail("{}: tokenizer model '{}' ({}) is not supported; 'llama' (SentencePiece) and 'gpt2' (byte-level BPE) are",
+         file.display_name(), *model, kModelKey);
+  }
+  if (*model == "gpt2") {
+    auto impl = std::make_unique<Impl>();
+    impl->vocab.pieces = read_pieces(file);
+    impl->vocab.scores.assign(impl->vocab.pieces.size(), 0.0f);
+    impl->vocab.types = read_types(file, impl->vocab.pieces.size());
+    tokenizer_detail::index_vocabulary(impl->vocab, file.display_name());
+    fill_bpe(file, impl.get());
+    return Tokenizer(std::move(impl));
   }
 
   auto impl = std::make_unique<Impl>();

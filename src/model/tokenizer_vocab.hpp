@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -48,6 +49,8 @@ std::optional<uint8_t> parse_byte_piece(std::string_view piece);
 // Fills index, byte_ids and byte_values from pieces/types. `where` names the source for errors.
 void index_vocabulary(Vocabulary& vocab, std::string_view where);
 
+struct BpeModel;  // tokenizer_bpe.hpp
+
 }  // namespace navee::tokenizer_detail
 
 namespace navee {
@@ -61,6 +64,8 @@ struct Tokenizer::Impl {
   bool add_bos = true;
   bool add_eos = false;
   bool add_space_prefix = true;
+  // Set for byte-level BPE vocabularies (tokenizer.ggml.model "gpt2"); SentencePiece otherwise.
+  std::shared_ptr<const tokenizer_detail::BpeModel> bpe;
 };
 
 }  // namespace navee

@@ -328,8 +328,15 @@ TEST(TokenizerGguf, TypesOfTheWrongLengthNameTheKey) {
 
 TEST(TokenizerGguf, OtherTokenizerModelsAreRefusedByName) {
   auto spec = VocabSpec{kAbPieces, std::nullopt, kAbTypes};
+  spec.model = "t5";
+  expect_error(small_model(spec), {"small.gguf", "'t5'", "'llama'", "'gpt2'"});
+}
+
+TEST(TokenizerGguf, ByteLevelBpeWithoutMergesNamesTheKey) {
+  // "gpt2" (byte-level BPE) is read too (tests/hf has its cases); without merges it cannot work.
+  auto spec = VocabSpec{kAbPieces, std::nullopt, kAbTypes};
   spec.model = "gpt2";
-  expect_error(small_model(spec), {"small.gguf", "gpt2", "llama"});
+  expect_error(small_model(spec), {"small.gguf", "tokenizer.ggml.merges", "missing"});
 }
 
 TEST(TokenizerGguf, SpecialIdOutsideTheVocabularyIsRefused) {

@@ -1,8 +1,13 @@
 #pragma once
-// SentencePiece (llama) tokenizer built from GGUF metadata: tokenizer.ggml.tokens / scores / token_type,
-// bos/eos/unk/pad ids, add_bos/add_eos flags and add_space_prefix. Matches SentencePiece and llama.cpp:
-// whitespace becomes U+2581, the text gets a leading space piece, merges follow the piece scores,
-// unknown bytes fall back to <0xNN> byte tokens.
+// Tokenizer built from GGUF metadata, of either model llama.cpp stores:
+// - "llama" (SentencePiece): tokenizer.ggml.tokens / scores / token_type, bos/eos/unk/pad ids, add_bos/
+//   add_eos flags and add_space_prefix. Matches SentencePiece and llama.cpp: whitespace becomes U+2581, the
+//   text gets a leading space piece, merges follow the piece scores, unknown bytes fall back to <0xNN>.
+// - "gpt2" (byte-level BPE: DeepSeek, LLaMA-3, ...): tokens, token_type, merges by rank; the pre-tokenizer
+//   from navee.tokenizer.pre_steps (written by navee convert: tokenizer.json's exact sequence) or from
+//   llama.cpp's tokenizer.ggml.pre name; control and user-defined tokens are matched whole in the text
+//   first, as Hugging Face matches added tokens. Matches Hugging Face tokenizers' encode(text,
+//   add_special_tokens=False) plus BOS/EOS as the flags say; no space prefix.
 
 #include <cstdint>
 #include <memory>
@@ -22,7 +27,8 @@ enum class TokenType : int32_t { Normal = 1, Unknown = 2, Control = 3, UserDefin
 class Tokenizer {
  public:
   // Throws navee::Error naming the GGUF file and key when the vocabulary is missing or inconsistent
-  // (for example a scores array whose length differs from the tokens array), or the model is not "llama".
+  // (for example a scores array whose length differs from the tokens array, a merge naming no token, a
+  // pre-tokenizer regex that does not compile), or the model is neither "llama" nor "gpt2".
   static Tokenizer from_gguf(const gguf::Reader& file);
 
   struct EncodeOptions {
@@ -34,7 +40,8 @@ class Tokenizer {
   std::vector<int32_t> encode(std::string_view text) const;  // model defaults
 
   // Concatenated pieces with U+2581 turned into spaces, byte tokens turned into bytes, control tokens
-  // dropped; strip_leading_space removes the space that the first piece's prefix adds.
+  // dropped; strip_leading_space removes the space that the first piece's prefix adds. Byte-level BPE:
+  // pieces mapped back to their bytes (no prefix space to strip).
   std::string decode(std::span<const int32_t> ids, bool strip_leading_space = true) const;
   const std::string& piece(int32_t id) const;  // raw piece text; throws for an id out of range
 
