@@ -4,9 +4,13 @@
 //   features = hidden state after each feature layer, patch rows only (CLS dropped), concatenated
 //   out = projector(features)
 // Tiles are batched: every matrix product runs over the rows of all tiles at once (so the weights stream
-// once per call, not once per tile); attention runs per tile.
+// once per call, not once per tile); attention runs per tile. The products take the packed GEMM (gemm.hpp:
+// hundreds of rows, F16 weights) and attention the tiled flash-style kernel (attention_tiled.hpp); both
+// hand over to matmul() / attention() where no SIMD GEMM path exists.
 #include <navee/core/error.hpp>
 #include <navee/gguf/reader.hpp>
+#include <navee/kernels/attention_tiled.hpp>
+#include <navee/kernels/gemm.hpp>
 #include <navee/kernels/ops.hpp>
 #include <navee/kernels/ops_vision.hpp>
 #include <navee/model/clip_model.hpp>
@@ -23,7 +27,7 @@ constexpr int64_t kRowGrain = 16;
 
 // y = x . W^T + b over n rows.
 void apply_linear(const ClipLinear& l, const float* x, int64_t n, float* y, ThreadPool& pool) {
-  matmul(l.w, x, n, y, l.w.rows, pool);
+  gemm(l.w, x, n, y, l.w.rows, pool);
   if (l.b.n > 0) {
     pool.parallel_for(n, kRowGrain, [&](int64_t begin, int64_t end) {
       add_bias(y + begin * l.w.rows, l.b.data, end - begin, l.w.rows);
@@ -97,7 +101,7 @@ void ClipVisionModel::encode(std::span<const float> pixels, int64_t n_tiles, std
         }
       });
       float* rows = x.data() + (t * n_pos + 1) * e;
-      matmul(patch_embd_, patches.data(), n_patch, rows, e, pool);
+      gemm(patch_embd_, patches.data(), n_patch, rows, e, pool);
       if (patch_bias_.n > 0) add_bias(rows, patch_bias_.data, n_patch, e);
     }
   }
@@ -155,7 +159,7 @@ void ClipVisionModel::encode(std::span<const float> pixels, int64_t n_tiles, std
     apply_linear(b.v, h.data(), n_rows, v.data(), pool);
     for (int64_t t = 0; t < n_tiles; ++t) {
       const int64_t off = t * n_pos * e;
-      attention(q.data() + off, k.data() + off, v.data() + off, attn.data() + off, shape, pool);
+      attention_tiled(q.data() + off, k.data() + off, v.data() + off, attn.data() + off, shape, pool);
     }
     apply_linear(b.out, attn.data(), n_rows, h.data(), pool);
     add(x.data(), h.data(), n_rows * e, x.data());
