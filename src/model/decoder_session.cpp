@@ -44,7 +44,9 @@ DecoderSession::DecoderSession(std::shared_ptr<const LlamaModel> model, const Se
          hp.n_layer);
   n_ctx_ = options.n_ctx > 0 ? options.n_ctx : std::min<int64_t>(hp.n_ctx_train, 4096);
   const size_t kv_dim = static_cast<size_t>(hp.n_head_kv) * static_cast<size_t>(hp.head_dim);
-  for (int l = 0; l < max_depth_; ++l) {
+  // DeepSeekMoE models keep a cache of their own (decoder_session_deepseek.cpp).
+  if (hp.deepseek) allocate_deepseek_cache();
+  for (int l = 0; l < (hp.deepseek ? 0 : max_depth_); ++l) {
     k_cache_.emplace_back(new float[static_cast<size_t>(n_ctx_) * kv_dim]);
     v_cache_.emplace_back(new float[static_cast<size_t>(n_ctx_) * kv_dim]);
   }
@@ -160,6 +162,7 @@ std::vector<float> DecoderSession::run_blocks(std::vector<float> x, int64_t n, i
 
 void DecoderSession::run_block(int layer, std::vector<float>& x, int64_t n, int64_t pos0) {
   const auto& hp = model_->hparams();
+  if (hp.deepseek) return run_deepseek_block(layer, x, n, pos0);  // decoder_session_deepseek.cpp
   const LlamaBlock& b = model_->block(layer);
   const int64_t n_embd = hp.n_embd;
   const int64_t q_dim = int64_t{hp.n_head} * hp.head_dim;

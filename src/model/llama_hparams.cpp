@@ -2,6 +2,8 @@
 #include <navee/gguf/reader.hpp>
 #include <navee/model/llama_hparams.hpp>
 
+#include "model/deepseek_load.hpp"
+
 #include <cmath>
 
 namespace navee {
@@ -18,9 +20,12 @@ int64_t positive(const gguf::Reader& f, const std::string& key, int64_t v, int64
 LlamaHparams LlamaHparams::from_gguf(const gguf::Reader& f) {
   LlamaHparams hp;
   hp.architecture = f.require_string("general.architecture");
-  // Every llama-family model (LLaMA, LLaMA-2, Vicuna, Mistral-7B, TinyLlama) is "llama" in GGUF.
-  if (hp.architecture != "llama")
-    fail("{}: general.architecture is '{}'; navee's decoder runs 'llama' (LLaMA, LLaMA-2, Vicuna, Mistral)",
+  // Every llama-family model (LLaMA, LLaMA-2, Vicuna, Mistral-7B, TinyLlama) is "llama" in GGUF; the
+  // DeepSeekMoE decoders share its block skeleton (RMSNorm, residuals, SwiGLU experts).
+  const bool deepseek = hp.architecture == "deepseek" || hp.architecture == "deepseek2";
+  if (hp.architecture != "llama" && !deepseek)
+    fail("{}: general.architecture is '{}'; navee's decoder runs 'llama' (LLaMA, LLaMA-2, Vicuna, Mistral), "
+         "'deepseek' and 'deepseek2' (DeepSeekMoE, e.g. DeepSeek-VL2)",
          f.display_name(), hp.architecture);
   const std::string a = hp.architecture + ".";
 
@@ -35,6 +40,15 @@ LlamaHparams LlamaHparams::from_gguf(const gguf::Reader& f) {
   if (hp.n_head % hp.n_head_kv != 0)
     fail("{}: attention.head_count {} is not a multiple of attention.head_count_kv {}", f.display_name(), hp.n_head,
          hp.n_head_kv);
+  hp.rms_eps = static_cast<float>(f.get_float(a + "attention.layer_norm_rms_epsilon").value_or(1e-5));
+  if (!(hp.rms_eps > 0.0f) || !std::isfinite(hp.rms_eps))
+    fail("{}: attention.layer_norm_rms_epsilon must be a positive number", f.display_name());
+  // Latent attention has its own head geometry and rope slice (deepseek_hparams.cpp).
+  if (hp.architecture == "deepseek2") {
+    read_deepseek2_attention(f, hp);
+    read_deepseek_moe(f, hp);
+    return hp;
+  }
   if (const auto kl = f.get_int(a + "attention.key_length")) {
     hp.head_dim = static_cast<int>(positive(f, a + "attention.key_length", *kl, 65536));
     if (const auto vl = f.get_int(a + "attention.value_length"); vl && *vl != *kl)
@@ -46,9 +60,6 @@ LlamaHparams LlamaHparams::from_gguf(const gguf::Reader& f) {
            hp.n_head);
     hp.head_dim = static_cast<int>(hp.n_embd / hp.n_head);
   }
-  hp.rms_eps = static_cast<float>(f.get_float(a + "attention.layer_norm_rms_epsilon").value_or(1e-5));
-  if (!(hp.rms_eps > 0.0f) || !std::isfinite(hp.rms_eps))
-    fail("{}: attention.layer_norm_rms_epsilon must be a positive number", f.display_name());
 
   // Rope: llama uses ggml's "normal" (adjacent pairs) rotation; the converter already permuted q/k.
   hp.rope.style = RopeStyle::Adjacent;
@@ -73,8 +84,16 @@ LlamaHparams LlamaHparams::from_gguf(const gguf::Reader& f) {
   if (!(factor > 0.0f)) fail("{}: rope scaling factor must be positive", f.display_name());
   hp.rope.freq_scale = 1.0f / factor;
 
+  // `deepseek` is llama attention (the converter permuted q/k for adjacent-pair rope, as for llama) with
+  // DeepSeekMoE feed-forward blocks.
+  if (deepseek) {
+    read_deepseek_moe(f, hp);
+    return hp;
+  }
   if (f.find(a + "expert_count") != nullptr && f.get_int(a + "expert_count").value_or(0) > 0)
-    fail("{}: mixture-of-experts models ({}expert_count) are not supported", f.display_name(), a);
+    fail("{}: mixture-of-experts models ({}expert_count) are not supported for architecture '{}' (navee runs "
+         "experts for 'deepseek' and 'deepseek2')",
+         f.display_name(), a, hp.architecture);
   return hp;
 }
 

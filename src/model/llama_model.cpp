@@ -3,6 +3,7 @@
 #include <navee/gguf/reader.hpp>
 #include <navee/model/llama_model.hpp>
 
+#include "model/deepseek_load.hpp"
 #include "model/weight_views.hpp"
 
 #include <fmt/format.h>
@@ -54,10 +55,16 @@ std::shared_ptr<const LlamaModel> LlamaModel::from_reader(std::shared_ptr<const 
   const int64_t q_dim = int64_t{hp.n_head} * hp.head_dim;
   const int64_t kv_dim = int64_t{hp.n_head_kv} * hp.head_dim;
   m->blocks_.resize(static_cast<size_t>(hp.n_layer));
+  if (hp.deepseek) m->deepseek_blocks_.reserve(static_cast<size_t>(hp.n_layer));
   for (int i = 0; i < hp.n_layer; ++i) {
     const std::string p = fmt::format("blk.{}.", i);
     LlamaBlock& b = m->blocks_[static_cast<size_t>(i)];
     b.attn_norm = norm(f, p + "attn_norm.weight", hp.n_embd);
+    if (hp.deepseek) {
+      b.ffn_norm = norm(f, p + "ffn_norm.weight", hp.n_embd);
+      m->deepseek_blocks_.push_back(load_deepseek_block(f, hp, i, b));
+      continue;
+    }
     b.wq = matrix(f, p + "attn_q.weight", hp.n_embd, q_dim);
     b.wk = matrix(f, p + "attn_k.weight", hp.n_embd, kv_dim);
     b.wv = matrix(f, p + "attn_v.weight", hp.n_embd, kv_dim);
@@ -78,10 +85,27 @@ std::span<const std::byte> matrix_bytes(const WeightMatrix& w) {
 }
 }  // namespace
 
-std::array<std::span<const std::byte>, 7> LlamaModel::block_bytes(int i) const {
+std::vector<std::span<const std::byte>> LlamaModel::block_bytes(int i) const {
   const LlamaBlock& b = block(i);
-  return {matrix_bytes(b.wq),     matrix_bytes(b.wk),   matrix_bytes(b.wv),    matrix_bytes(b.wo),
-          matrix_bytes(b.w_gate), matrix_bytes(b.w_up), matrix_bytes(b.w_down)};
+  std::vector<std::span<const std::byte>> parts;
+  // Matrices a block does not have (rows == 0, e.g. MLA's wk/wv or a MoE block's dense FFN) are skipped.
+  const auto push = [&](const WeightMatrix& w) {
+    if (w.rows > 0 && w.data != nullptr) parts.push_back(matrix_bytes(w));
+  };
+  for (const WeightMatrix* w : {&b.wq, &b.wk, &b.wv, &b.wo, &b.w_gate, &b.w_up, &b.w_down}) push(*w);
+  if (hp_.deepseek) {
+    const DeepseekBlock& d = deepseek_block(i);
+    for (const WeightMatrix* w : {&d.wq_a, &d.wq_b, &d.wkv_a, &d.gate_exps.all, &d.up_exps.all, &d.down_exps.all,
+                                  &d.gate_shexp, &d.up_shexp, &d.down_shexp})
+      push(*w);
+    // Copies converted at load time live in memory, not in the map: nothing to page.
+    if (d.split_kv_b.empty()) {
+      push(d.k_b.all);
+      push(d.v_b.all);
+    }
+    if (d.gate_inp_f32.empty()) push(d.gate_inp);
+  }
+  return parts;
 }
 
 std::span<const std::byte> LlamaModel::head_bytes() const { return matrix_bytes(output_); }

@@ -103,6 +103,10 @@ class DecoderSession {
   std::vector<float> run_blocks(std::vector<float> x, int64_t n, int64_t pos0, int from, int to,
                                 const EvalRequest& request);
   void run_block(int layer, std::vector<float>& x, int64_t n, int64_t pos0);
+  // The same for a DeepSeekMoE model (LlamaHparams::deepseek set; decoder_session_deepseek.cpp).
+  void run_deepseek_block(int layer, std::vector<float>& x, int64_t n, int64_t pos0);
+  void allocate_deepseek_cache();
+  uint64_t deepseek_cache_bytes() const;
   void run_attention(int layer, int64_t n, int64_t pos0);
   void check_room(int64_t n, int exit_layer) const;
   std::vector<float> all_layers(std::vector<float> x, int64_t n, std::span<const int32_t> token_ids);
@@ -117,6 +121,11 @@ class DecoderSession {
   // Allocated uninitialised so that untouched cache pages cost no memory.
   std::vector<std::unique_ptr<float[]>> k_cache_, v_cache_;
   std::vector<int64_t> kv_len_;
+  // DeepSeekMoE models instead: per block f32 rows, K [n_ctx][n_head_kv * head_dim] and V alike for MHA,
+  // K [n_ctx][kv_lora + rope] (the normalised latent and the roped shared key) and no V for latent
+  // attention. f32, because the expert router turns a 1-ulp f16 difference into another expert when two
+  // scores are near-tied (golden/README: margins down to 2e-6); Numerics::LlamaCpp rounds the rows to f16.
+  std::vector<std::unique_ptr<float[]>> ds_k_cache_, ds_v_cache_;
   // Scratch reused across calls (grown on demand).
   std::vector<float> xn_, q_, attn_, gate_, up_;
 };

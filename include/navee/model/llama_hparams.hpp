@@ -1,10 +1,12 @@
 #pragma once
-// Hyper-parameters of a llama-family decoder (llama, LLaMA-2, Vicuna, Mistral: all `llama` in GGUF),
-// read with llama.cpp's key names and defaults.
+// Hyper-parameters of a llama-family decoder (llama, LLaMA-2, Vicuna, Mistral: all `llama` in GGUF; and
+// the DeepSeekMoE decoders `deepseek` / `deepseek2`), read with llama.cpp's key names and defaults.
 
 #include <navee/kernels/ops.hpp>
+#include <navee/model/deepseek_hparams.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 namespace navee::gguf {
@@ -25,6 +27,9 @@ struct LlamaHparams {
   int head_dim = 0;          // <arch>.attention.key_length (default: n_embd / n_head)
   float rms_eps = 1e-5f;     // <arch>.attention.layer_norm_rms_epsilon
   RopeParams rope;           // <arch>.rope.{dimension_count,freq_base,scaling.*}
+  // Set for `deepseek` / `deepseek2`: routed experts and, for deepseek2, latent attention. For deepseek2
+  // head_dim is the query/key head (nope + rope) and rope covers the rope slice only.
+  std::optional<DeepseekHparams> deepseek;
 
   // Throws navee::Error naming the file and key for a missing or inconsistent value, and for
   // architectures or features navee does not run (with what it does run).
