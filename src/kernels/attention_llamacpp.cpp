@@ -20,7 +20,7 @@
 //   _mm512_reduce_add_ps pairs them, the groups in double (ggml_vec_soft_max_f32); the accumulator takes
 //   p * v as one FMA chain over the tile's positions (simd_gemm); the output is acc * (1/S).
 //
-// Both assume k and v hold f16 values (the decoder rounds cache rows as llama.cpp stores them).
+// Both read the f16 KV cache the decoder keeps, as llama.cpp stores it.
 // Queries are independent, so work items are (head, block of queries), handed out dynamically.
 //
 // The other llama.cpp-numerics kernels live here too, sharing the twice-compiled loops:
@@ -30,6 +30,7 @@
 #include "kernels/attention_llamacpp_rows.hpp"
 #include "kernels/attention_work.hpp"
 
+#include <navee/core/dtype.hpp>
 #include <navee/core/error.hpp>
 #include <navee/kernels/cpu_features.hpp>
 #include <navee/kernels/matmul.hpp>
@@ -81,6 +82,18 @@ void matmul_f16_llamacpp(const WeightMatrix& w, const float* x, int64_t n_tokens
 }
 
 void attention_llamacpp(const float* q, const float* k, const float* v, float* out, const AttentionShape& s,
+                        ThreadPool& pool) {
+  attention_detail::check_attention_shape(s);
+  const auto n_kv_floats = static_cast<size_t>(s.n_kv) * static_cast<size_t>(s.n_kv_heads) * static_cast<size_t>(s.head_dim);
+  std::vector<uint16_t> k16(n_kv_floats), v16(n_kv_floats);
+  for (size_t i = 0; i < n_kv_floats; ++i) {
+    k16[i] = f32_to_f16(k[i]);
+    v16[i] = f32_to_f16(v[i]);
+  }
+  attention_llamacpp(q, k16.data(), v16.data(), out, s, pool);
+}
+
+void attention_llamacpp(const float* q, const uint16_t* k, const uint16_t* v, float* out, const AttentionShape& s,
                         ThreadPool& pool) {
   using namespace attention_detail;
   check_attention_shape(s);

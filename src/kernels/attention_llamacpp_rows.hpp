@@ -11,6 +11,8 @@
 
 #include <navee/kernels/ops.hpp>
 
+#include "kernels/attention_kv.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -19,10 +21,10 @@
 
 namespace navee::attention_detail {
 
-// One KV head of the cache: position j's row starts at k + j * stride (v likewise).
+// One KV head of the f16 cache: position j's row starts at k + j * stride (v likewise).
 struct KvHead {
-  const float* k = nullptr;
-  const float* v = nullptr;
+  const uint16_t* k = nullptr;
+  const uint16_t* v = nullptr;
   int64_t stride = 0;
   int dim = 0;
   float scale = 0.0f;
@@ -160,17 +162,6 @@ void swiglu(const float* gate, const float* up, int64_t n, float* out) {
   }
 }
 
-// IEEE half to float for finite values, branch-free so that it vectorizes: the 15 magnitude bits moved
-// into float position are the value times 2^-112 (also for subnormal halves), so one exact multiply
-// rescales; infinities and NaNs keep their class.
-[[gnu::always_inline]] inline float half_to_float(uint16_t h) {
-  const uint32_t mag = static_cast<uint32_t>(h & 0x7FFFu) << 13;
-  const float f = std::bit_cast<float>(mag) * 0x1p112f;
-  const float special = std::bit_cast<float>(mag | 0x7F800000u);
-  const float v = (h & 0x7C00u) == 0x7C00u ? special : f;
-  return (h & 0x8000u) != 0 ? -v : v;
-}
-
 // _mm512_reduce_add_ps as GCC expands it: halves, quarters, then (0+2) + (1+3).
 float reduce_add_16(const float* v) {
   float t3[8];
@@ -211,6 +202,8 @@ void per_query_f16(const QueryBlock& b, const KvHead& h) {
   const int dn = h.dim;
   float q16[kMaxHeadDim];
   float acc[kMaxHeadDim];
+  float kj[kMaxHeadDim];
+  float vj[kMaxHeadDim];
   for (int64_t i = b.i_begin; i < b.i_end; ++i) {
     const float* q = b.q + i * b.stride;
     for (int d = 0; d < dn; ++d) q16[d] = round_f16_value(q[d]);
@@ -220,7 +213,7 @@ void per_query_f16(const QueryBlock& b, const KvHead& h) {
     const int64_t n = b.visible(i);
     for (int64_t j = 0; j < n; ++j) {
       // ggml_vec_dot_f16 with head_dim < 64 on AVX-512: products (exact in f32) summed in double.
-      const float* kj = h.k + j * h.stride;
+      for (int d = 0; d < dn; ++d) kj[d] = half_to_float(h.k[j * h.stride + d]);
       double dot = 0.0;
       for (int d = 0; d < dn; ++d) dot += static_cast<double>(kj[d] * q16[d]);
       const float s = static_cast<float>(dot) * h.scale;
@@ -233,7 +226,7 @@ void per_query_f16(const QueryBlock& b, const KvHead& h) {
       } else {
         vs = std::exp(s - m);
       }
-      const float* vj = h.v + j * h.stride;
+      for (int d = 0; d < dn; ++d) vj[d] = half_to_float(h.v[j * h.stride + d]);
       for (int d = 0; d < dn; ++d) acc[d] = round_f16_value(std::fma(vj[d], vs, acc[d]));  // ggml_vec_mad_f16
       sum = std::fma(sum, ms, vs);
     }
@@ -252,14 +245,17 @@ void tiled_f32(const QueryBlock& b, const KvHead& h) {
   std::fill_n(sum, nq, 0.0f);
   for (int64_t i = b.i_begin; i < b.i_end; ++i) std::fill_n(b.out + i * b.stride, dn, 0.0f);
   alignas(64) float kt[kMaxHeadDim * kTileKV];  // the K tile transposed: kt[d * kTileKV + t]
+  alignas(64) float vt[kTileKV * kMaxHeadDim];  // the V tile widened: vt[t * dn + d]
   alignas(64) float p[kTileKV];
   const int64_t width = b.visible(b.i_end - 1);
   for (int64_t j0 = 0; j0 < width; j0 += kTileKV) {
     const int64_t nt = std::min(kTileKV, width - j0);
     for (int64_t t = 0; t < nt; ++t)
-      for (int d = 0; d < dn; ++d) kt[d * kTileKV + t] = h.k[(j0 + t) * h.stride + d];
+      for (int d = 0; d < dn; ++d) kt[d * kTileKV + t] = half_to_float(h.k[(j0 + t) * h.stride + d]);
     for (int64_t t = nt; t < kTileKV; ++t)
       for (int d = 0; d < dn; ++d) kt[d * kTileKV + t] = 0.0f;
+    for (int64_t t = 0; t < nt; ++t)
+      for (int d = 0; d < dn; ++d) vt[t * dn + d] = half_to_float(h.v[(j0 + t) * h.stride + d]);
     for (int64_t i = b.i_begin; i < b.i_end; ++i) {
       const int64_t n = std::min(kTileKV, b.visible(i) - j0);
       if (n <= 0) continue;  // the whole tile is masked for this query
@@ -293,8 +289,8 @@ void tiled_f32(const QueryBlock& b, const KvHead& h) {
       // leave out[d] as it is, so they are skipped.
       for (int64_t t = 0; t < n; ++t) {
         const float pt = p[t];
-        const float* vt = h.v + (j0 + t) * h.stride;
-        for (int d = 0; d < dn; ++d) out[d] = std::fma(pt, vt[d], out[d]);
+        const float* vrow = vt + t * dn;
+        for (int d = 0; d < dn; ++d) out[d] = std::fma(pt, vrow[d], out[d]);
       }
     }
   }

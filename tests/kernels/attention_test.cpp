@@ -7,6 +7,7 @@
 #include <navee/core/thread_pool.hpp>
 #include <navee/kernels/ops.hpp>
 
+#include "kernels/attention_kv.hpp"
 #include "kernels/attention_llamacpp_rows.hpp"
 #include "ops_test_util.hpp"
 
@@ -176,6 +177,67 @@ TEST(Attention, SimdPathsAndThreadCountsMatchReference) {
       test::expect_all_close(got, want, 1e-5, 2e-6, std::string(isa_name(isa)) + " " + label(c.s));
       EXPECT_EQ(run_attention(c, one), got) << isa_name(isa) << ": thread count changed the result";
     }
+  }
+}
+
+// The decoder's cache is f16: widened tile by tile, it must give exactly what an f32 cache holding the
+// same values gives, on every path (tiles, query blocks, GQA groups, encoder mode).
+TEST(Attention, F16CacheEqualsF32CacheOfTheSameValues) {
+  uint32_t seed = 300;
+  ThreadPool two(2);
+  std::vector<Config> configs(std::begin(kConfigs), std::end(kConfigs));
+  configs.push_back({1, 300, 301, 8, 2, 64});  // decode over several tiles
+  for (const Config& cfg : configs) {
+    for (bool causal : {true, false}) {
+      Case c = make_case(cfg.n_q, cfg.pos0, cfg.n_kv, cfg.n_heads, cfg.n_kv_heads, cfg.head_dim, seed += 10);
+      c.s.causal = causal;
+      std::vector<uint16_t> k16(c.k.size()), v16(c.v.size());
+      for (size_t i = 0; i < c.k.size(); ++i) {
+        k16[i] = f32_to_f16(c.k[i]);
+        c.k[i] = f16_to_f32(k16[i]);
+        v16[i] = f32_to_f16(c.v[i]);
+        c.v[i] = f16_to_f32(v16[i]);
+      }
+      std::vector<Isa> isas{Isa::Scalar};
+      for (Isa isa : test::simd_isas()) isas.push_back(isa);
+      for (Isa isa : isas) {
+        IsaGuard g(isa);
+        const std::vector<float> want = run_attention(c, two);
+        std::vector<float> got(want.size(), -123.0f);
+        attention(c.q.data(), k16.data(), v16.data(), got.data(), c.s, two);
+        EXPECT_EQ(got, want) << isa_name(isa) << (causal ? " causal " : " encoder ") << label(c.s);
+      }
+    }
+  }
+}
+
+TEST(Attention, WideningF16RowsIsExactForEveryHalf) {
+  // All 65536 bit patterns as 1024 rows of 64, read with a row stride of 67 and widened 61 wide (the
+  // F16C loop's 8-wide body and its tail).
+  constexpr int64_t kStride = 67, kDim = 61;
+  const int64_t rows = 65536 / kDim + 1;
+  std::vector<uint16_t> src(static_cast<size_t>(rows * kStride));
+  for (int64_t r = 0; r < rows; ++r)
+    for (int64_t d = 0; d < kDim; ++d) src[static_cast<size_t>(r * kStride + d)] = static_cast<uint16_t>(r * kDim + d);
+  std::vector<void (*)(const uint16_t*, int64_t, int64_t, int64_t, float*)> paths{
+      attention_detail::widen_f16_rows_portable};
+#if defined(__x86_64__)
+  if (isa_supported(Isa::Avx2)) paths.push_back(attention_detail::widen_f16_rows_f16c);
+#endif
+  for (size_t p = 0; p < paths.size(); ++p) {
+    std::vector<float> dst(static_cast<size_t>(rows * kDim), -1.0f);
+    paths[p](src.data(), kStride, rows, kDim, dst.data());
+    for (int64_t r = 0; r < rows; ++r)
+      for (int64_t d = 0; d < kDim; ++d) {
+        const uint16_t h = src[static_cast<size_t>(r * kStride + d)];
+        const float got = dst[static_cast<size_t>(r * kDim + d)];
+        const float want = f16_to_f32(h);
+        if (std::isnan(want)) {
+          ASSERT_TRUE(std::isnan(got)) << "path " << p << " half 0x" << std::hex << h;
+        } else {
+          ASSERT_EQ(std::bit_cast<uint32_t>(got), std::bit_cast<uint32_t>(want)) << "path " << p << " half 0x" << std::hex << h;
+        }
+      }
   }
 }
 

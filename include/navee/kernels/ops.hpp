@@ -65,11 +65,18 @@ struct AttentionShape {
 };
 void attention(const float* q, const float* k, const float* v, float* out, const AttentionShape& s,
                ThreadPool& pool);
+// The same over an f16 cache (IEEE half bits, the decoder's KV cache): equal, bit for bit, to the f32
+// version over the widened values.
+void attention(const float* q, const uint16_t* k, const uint16_t* v, float* out, const AttentionShape& s,
+               ThreadPool& pool);
 
-// The same attention rounded exactly as llama.cpp's CPU flash attention rounds it for an f16 KV cache
-// (k and v must hold f16 values), for one llama.cpp ubatch: fewer than 64 queries take ggml's
-// per-query path (q in f16, V summed in an f16 buffer), 64 or more its tiled f32 path. Slower than
+// The same attention rounded exactly as llama.cpp's CPU flash attention rounds it for an f16 KV cache,
+// for one llama.cpp ubatch: fewer than 64 queries take ggml's per-query path (q in f16, V summed in an
+// f16 buffer), 64 or more its tiled f32 path. Slower than
 // attention(); used by Numerics::LlamaCpp sessions (docs/numerics.md).
+void attention_llamacpp(const float* q, const uint16_t* k, const uint16_t* v, float* out, const AttentionShape& s,
+                        ThreadPool& pool);
+// For f32 rows that hold f16 values (tests): stored as f16, which is exact for them, then as above.
 void attention_llamacpp(const float* q, const float* k, const float* v, float* out, const AttentionShape& s,
                         ThreadPool& pool);
 
