@@ -7,7 +7,7 @@ CMAKE_FLAGS ?=
 SHARED ?= $(abspath ../shared)
 BUILD := build
 
-.PHONY: all build demo test test-unit test-sanitize test-arm64 bench clean
+.PHONY: all build demo test test-unit test-sanitize test-arm64 bench bench-peer clean
 
 all: build
 
@@ -45,6 +45,12 @@ test-arm64:
 
 bench: build
 	scripts/bench $(BUILD)
+
+# navee against llama.cpp (built once from ../shared/peers, cached in ~/.cache/navee) on the same files,
+# alternating; options e.g. BENCH_PEER_ARGS="--types q4_k_m,q8_0,f16 --shapes tinyllama,vicuna7b" (docs/bench.md).
+BENCH_PEER_ARGS ?=
+bench-peer: build
+	NAVEE_SHARED_DIR=$(SHARED) scripts/bench-peer $(BUILD) $(BENCH_PEER_ARGS)
 
 clean:
 	rm -rf build build-sanitize build-arm64

@@ -24,6 +24,11 @@ int main(int argc, char** argv) {
                  "none (no tokenizer metadata) | demo (a built-in word-level vocabulary, so prompts tokenise); "
                  "default: demo for tiny-llava, none otherwise")
       ->check(CLI::IsMember({"none", "demo"}));
+  std::string vocab_from;
+  app.add_option("--vocab-from", vocab_from,
+                 "copy every tokenizer.* key of this GGUF (e.g. a LLaMA-2 model's 32000-piece vocabulary); the "
+                 "model gets one token row per piece")
+      ->excludes("--vocab");
   app.add_option("--layers", layers, "override the number of blocks");
   app.add_option("--seed", seed, "random seed")->capture_default_str();
   app.add_option("--out,-o", out, "output .gguf")->required();
@@ -39,6 +44,10 @@ int main(int argc, char** argv) {
       navee::set_random_llama_type(s, "q4_k_m");
     }
     if (!vocab.empty()) navee::set_random_llama_vocabulary(s, vocab);
+    if (!vocab_from.empty()) {
+      s.vocabulary = navee::RandomVocabulary::File;
+      s.vocabulary_file = vocab_from;
+    }
     std::fprintf(stderr, "writing %s: %s\n", out.c_str(), navee::describe(s).c_str());
     const auto bytes = navee::write_random_llama(out, s);
     std::fprintf(stderr, "wrote %.1f MiB\n", static_cast<double>(bytes) / (1024.0 * 1024.0));

@@ -13,6 +13,7 @@ void register_logits(CLI::App& app);
 void register_generate(CLI::App& app);
 void register_quantize(CLI::App& app);
 void register_bench_exits(CLI::App& app);
+void register_bench(CLI::App& app);  // llama-bench's pp/tg timing on any GGUF (docs/bench.md)
 
 // LLaVA vision
 void register_embed_image(CLI::App& app);

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   navee::cli::register_mm_logits(app);
   navee::cli::register_run(app);
   navee::cli::register_bench_exits(app);
+  navee::cli::register_bench(app);
   navee::cli::register_nav(app);
   navee::cli::register_tasks(app);
   navee::cli::register_dataset(app);

@@ -2,6 +2,7 @@
 #include <navee/core/progress.hpp>
 #include <navee/core/quant.hpp>
 #include <navee/core/thread_pool.hpp>
+#include <navee/gguf/reader.hpp>
 #include <navee/gguf/writer.hpp>
 #include <navee/model/demo_vocabulary.hpp>
 #include <navee/model/random_llama.hpp>
@@ -64,7 +65,8 @@ void set_random_llama_vocabulary(RandomLlamaSpec& spec, std::string_view vocabul
 std::string describe(const RandomLlamaSpec& s) {
   return fmt::format("{} {}{} ({} x {} blocks, {} heads / {} kv, n_ff {}, vocab {})", s.name, dtype_name(s.type),
                      s.mix_q6k ? "+q6_K mix" : "", s.n_embd, s.n_layer, s.n_head, s.n_head_kv, s.n_ff, s.n_vocab) +
-         (s.vocabulary == RandomVocabulary::Demo ? ", demo vocabulary" : "");
+         (s.vocabulary == RandomVocabulary::Demo ? ", demo vocabulary" : "") +
+         (s.vocabulary == RandomVocabulary::File ? ", vocabulary of " + s.vocabulary_file.string() : "");
 }
 
 uint64_t write_random_llama(const std::filesystem::path& path, const RandomLlamaSpec& s) {
@@ -89,6 +91,13 @@ uint64_t write_random_llama(const std::filesystem::path& path, const RandomLlama
     const SentencePieceVocabulary vocabulary = demo_vocabulary();
     set_tokenizer_metadata(w, vocabulary);
     n_vocab = vocabulary.size();
+  } else if (s.vocabulary == RandomVocabulary::File) {
+    const auto donor = gguf::Reader::open(s.vocabulary_file);
+    const gguf::Array& tokens = donor->require_array("tokenizer.ggml.tokens");
+    if (tokens.items.empty()) fail("{}: tokenizer.ggml.tokens is empty", s.vocabulary_file.string());
+    for (const auto& [key, value] : donor->metadata())
+      if (key.rfind("tokenizer.", 0) == 0) w.set(key, value);
+    n_vocab = static_cast<int64_t>(tokens.items.size());
   }
 
   const DType q6 = s.mix_q6k ? DType::Q6_K : s.type;

@@ -13,8 +13,10 @@ namespace navee {
 
 // Which tokenizer metadata the file gets. None: no tokenizer.ggml.* keys (weights only, for kernels and
 // latency). Demo: the built-in demo vocabulary (model/demo_vocabulary.hpp), so that prompts tokenise and
-// `navee run` / `navee profile` work; n_vocab is then the vocabulary's size.
-enum class RandomVocabulary { None, Demo };
+// `navee run` / `navee profile` work; n_vocab is then the vocabulary's size. File: every tokenizer.* key
+// of another GGUF (`vocabulary_file`, e.g. a LLaMA-2 model's 32000 pieces), so that tools that refuse a
+// file without a vocabulary (llama.cpp's llama-bench) run it; n_vocab is then that vocabulary's size.
+enum class RandomVocabulary { None, Demo, File };
 
 struct RandomLlamaSpec {
   std::string name = "random-llama";
@@ -34,6 +36,7 @@ struct RandomLlamaSpec {
   DType type = DType::F32;
   bool mix_q6k = false;
   RandomVocabulary vocabulary = RandomVocabulary::None;
+  std::filesystem::path vocabulary_file;  // for RandomVocabulary::File
 };
 
 // Real models' shapes: "tiny" (the fixtures' layout), "tinyllama" (TinyLlama-1.1B: 2048 x 22 blocks, 32
