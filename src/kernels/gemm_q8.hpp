@@ -67,6 +67,16 @@ inline constexpr size_t q4k_gemm_packed_bytes(int rows, int64_t n) {
   return q4k_gemm_block_stride(rows) * static_cast<size_t>(n / 256);
 }
 
+// ---- Q6_K weights against Q8_K activations. Packed superblock (q6k_gemm_block_stride(R) bytes):
+//   q:       8 sub-blocks s x 8 groups g of R x 4 uint8 (0..63, the stored value; the weight is q - 32)
+//   scale:   16 x R int32: the int8 scale of elements 16 j .. 16 j + 15 in both int16 halves
+//   offpair: 8 x R int32: int16 pair (scale 2p, scale 2p + 1) per row (the -32 offset term)
+//   d:       R f32
+inline constexpr size_t q6k_gemm_block_stride(int rows) { return static_cast<size_t>(rows) * (256 + 64 + 32 + 4); }
+inline constexpr size_t q6k_gemm_packed_bytes(int rows, int64_t n) {
+  return q6k_gemm_block_stride(rows) * static_cast<size_t>(n / 256);
+}
+
 // Per-path tables (defined only where the ISA's files are built).
 bool q8_gemm_avx2(DType type, Q8Gemm& out);
 bool q8_gemm_avx512bw(DType type, Q8Gemm& out);

@@ -14,6 +14,7 @@ bool q8_gemm_vnni(DType type, Q8Gemm& out) {
     case DType::Q8_0: out = {16, DType::Q8_0, q8_bytes<16>, pack_rows<SrcQ8_0, 16>, run16_vnni}; return true;
     case DType::Q4_0: out = {16, DType::Q8_0, q8_bytes<16>, pack_rows<SrcQ4_0, 16>, run16_vnni}; return true;
     case DType::Q4_K: out = {16, DType::Q8_K, q4k_bytes<16>, pack_q4k<16>, run16_q4k<true>}; return true;
+    case DType::Q6_K: out = {16, DType::Q8_K, q6k_bytes<16>, pack_q6k<16>, run16_q6k<true>}; return true;
     default: return false;
   }
 }

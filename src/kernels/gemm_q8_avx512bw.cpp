@@ -15,6 +15,7 @@ bool q8_gemm_avx512bw(DType type, Q8Gemm& out) {
     case DType::Q8_0: out = {16, DType::Q8_0, q8_bytes<16>, pack_rows<SrcQ8_0, 16>, run16_bw}; return true;
     case DType::Q4_0: out = {16, DType::Q8_0, q8_bytes<16>, pack_rows<SrcQ4_0, 16>, run16_bw}; return true;
     case DType::Q4_K: out = {16, DType::Q8_K, q4k_bytes<16>, pack_q4k<16>, run16_q4k<false>}; return true;
+    case DType::Q6_K: out = {16, DType::Q8_K, q6k_bytes<16>, pack_q6k<16>, run16_q6k<false>}; return true;
     default: return false;
   }
 }

@@ -106,6 +106,11 @@ size_t q4k_bytes(int64_t n) {
   return q4k_gemm_packed_bytes(R, n);
 }
 
+template <int R>
+size_t q6k_bytes(int64_t n) {
+  return q6k_gemm_packed_bytes(R, n);
+}
+
 inline int32_t load4(const int8_t* p) {
   int32_t v;
   std::memcpy(&v, p, 4);
@@ -170,7 +175,7 @@ void run8_avx2_cols(int64_t nb, const std::byte* packed, int n_rows, const std::
 
 inline void run8_avx2(int64_t n, const std::byte* packed, int n_rows, const std::byte* a, size_t a_stride, int n_tok,
                float* out, int64_t out_stride) {
-  for_each_column_group<4>(n_tok, [&](auto nc, int t0) {
+  for_each_column_group<3>(n_tok, [&](auto nc, int t0) {
     run8_avx2_cols<decltype(nc)::value>(n / 32, packed, n_rows, a + static_cast<size_t>(t0) * a_stride, a_stride,
                                         out + t0 * out_stride, out_stride);
   });
@@ -296,8 +301,133 @@ void run8_q4k_avx2_cols(int64_t nb, const std::byte* packed, int n_rows, const s
 
 inline void run8_q4k_avx2(int64_t n, const std::byte* packed, int n_rows, const std::byte* a, size_t a_stride,
                           int n_tok, float* out, int64_t out_stride) {
-  for_each_column_group<4>(n_tok, [&](auto nc, int t0) {
+  for_each_column_group<3>(n_tok, [&](auto nc, int t0) {
     run8_q4k_avx2_cols<decltype(nc)::value>(n / QK_K, packed, n_rows, a + static_cast<size_t>(t0) * a_stride,
+                                            a_stride, out + t0 * out_stride, out_stride);
+  });
+}
+
+// ---- Q6_K packing: sub-block 4 h + k (h = 0, 1; k = 0..3) of a superblock is the 32 values
+// ql (low 4 bits, low or high nibble) | qh (2 bits) of vec_dot_x86.hpp's KQ6_K decode.
+inline __m256i q6k_values(const block_q6_K& b, int h, int k) {
+  const __m256i m4 = _mm256_set1_epi8(0x0F), m30 = _mm256_set1_epi8(0x30);
+  const __m256i ql = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.ql + 64 * h + 32 * (k & 1)));
+  const __m256i qh = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.qh + 32 * h));
+  const __m256i lo = k < 2 ? _mm256_and_si256(ql, m4) : _mm256_and_si256(_mm256_srli_epi16(ql, 4), m4);
+  __m256i hi;
+  switch (k) {
+    case 0: hi = _mm256_slli_epi16(qh, 4); break;
+    case 1: hi = _mm256_slli_epi16(qh, 2); break;
+    case 2: hi = qh; break;
+    default: hi = _mm256_srli_epi16(qh, 2); break;
+  }
+  return _mm256_or_si256(lo, _mm256_and_si256(hi, m30));
+}
+
+template <int R>
+void pack_q6k(int64_t n, const std::byte* const* rows, int n_rows, std::byte* packed) {
+  static_assert(R == 8 || R == 16);
+  constexpr size_t stride = q6k_gemm_block_stride(R);
+  const int64_t nb = n / QK_K;
+  for (int64_t b = 0; b < nb; ++b) {
+    std::byte* blk = packed + static_cast<size_t>(b) * stride;
+    auto* scale = reinterpret_cast<int32_t*>(blk + 256 * R);
+    auto* offpair = reinterpret_cast<int32_t*>(blk + 320 * R);
+    auto* d = reinterpret_cast<float*>(blk + 352 * R);
+    for (int r = 0; r < R; ++r) {
+      if (r < n_rows) {
+        const auto& src = reinterpret_cast<const block_q6_K*>(rows[r])[b];
+        for (int j = 0; j < 16; ++j) {
+          const auto s16 = static_cast<uint16_t>(static_cast<int16_t>(src.scales[j]));
+          scale[j * R + r] = static_cast<int32_t>(s16 | (static_cast<uint32_t>(s16) << 16));
+        }
+        for (int p = 0; p < 8; ++p) {
+          const auto lo = static_cast<uint16_t>(static_cast<int16_t>(src.scales[2 * p]));
+          const auto hi = static_cast<uint16_t>(static_cast<int16_t>(src.scales[2 * p + 1]));
+          offpair[p * R + r] = static_cast<int32_t>(lo | (static_cast<uint32_t>(hi) << 16));
+        }
+        d[r] = _cvtsh_ss(src.d);
+      } else {
+        for (int j = 0; j < 16; ++j) scale[j * R + r] = 0;
+        for (int p = 0; p < 8; ++p) offpair[p * R + r] = 0;
+        d[r] = 0.0f;
+      }
+    }
+    for (int half = 0; half < R / 8; ++half) {
+      for (int sb = 0; sb < 8; ++sb) {
+        __m256i v[8];
+        for (int i = 0; i < 8; ++i) {
+          const int r = 8 * half + i;
+          v[i] = r < n_rows ? q6k_values(reinterpret_cast<const block_q6_K*>(rows[r])[b], sb / 4, sb % 4)
+                            : _mm256_setzero_si256();
+        }
+        transpose8x8(v);
+        for (int g = 0; g < 8; ++g) {
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(blk + (sb * 8 + g) * R * 4 + half * 32), v[g]);
+        }
+      }
+    }
+  }
+}
+
+// ---- Q6_K, AVX2: 8 rows. maddubs of 6-bit values (0..63) by int8 reaches 16002 per int16 pair, so two
+// groups add up in int16 before their scale (one per 16 elements = 4 groups) is applied with madd.
+template <int NC>
+void run8_q6k_avx2_cols(int64_t nb, const std::byte* packed, int n_rows, const std::byte* a, size_t a_stride,
+                        float* out, int64_t out_stride) {
+  constexpr int R = 8;
+  constexpr size_t stride = q6k_gemm_block_stride(R);
+  const block_q8_K* act[NC];
+  for (int c = 0; c < NC; ++c) act[c] = reinterpret_cast<const block_q8_K*>(a + static_cast<size_t>(c) * a_stride);
+  __m256 acc[NC];
+  for (auto& v : acc) v = _mm256_setzero_ps();
+  for (int64_t b = 0; b < nb; ++b) {
+    const std::byte* blk = packed + static_cast<size_t>(b) * stride;
+    __m256i isum[NC];
+    for (auto& v : isum) v = _mm256_setzero_si256();
+    for (int s = 0; s < 8; ++s) {
+      for (int hq = 0; hq < 4; ++hq) {  // pairs of groups: 8 elements, half of a scale's 16
+        const std::byte* q = blk + (s * 8 + 2 * hq) * R * 4;
+        const __m256i sc = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(blk + 256 * R + (2 * s + hq / 2) * R * 4));
+        const __m256i q0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(q));
+        const __m256i q1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(q + R * 4));
+        for (int c = 0; c < NC; ++c) {
+          const int8_t* y = act[c][b].qs + 32 * s + 8 * hq;
+          const __m256i p = _mm256_add_epi16(_mm256_maddubs_epi16(q0, _mm256_set1_epi32(load4(y))),
+                                             _mm256_maddubs_epi16(q1, _mm256_set1_epi32(load4(y + 4))));
+          isum[c] = _mm256_add_epi32(isum[c], _mm256_madd_epi16(p, sc));
+        }
+      }
+    }
+    const __m256 d = _mm256_loadu_ps(reinterpret_cast<const float*>(blk + 352 * R));
+    for (int c = 0; c < NC; ++c) {
+      __m256i off = _mm256_setzero_si256();
+      for (int q = 0; q < 8; ++q) {
+        const __m256i sp = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(blk + 320 * R + q * R * 4));
+        int32_t bs;
+        std::memcpy(&bs, act[c][b].bsums + 2 * q, 4);
+        off = _mm256_add_epi32(off, _mm256_madd_epi16(sp, _mm256_set1_epi32(bs)));
+      }
+      const __m256i sumi = _mm256_sub_epi32(isum[c], _mm256_slli_epi32(off, 5));
+      acc[c] = _mm256_fmadd_ps(_mm256_mul_ps(d, _mm256_set1_ps(act[c][b].d)), _mm256_cvtepi32_ps(sumi), acc[c]);
+    }
+  }
+  for (int c = 0; c < NC; ++c) {
+    float* o = out + c * out_stride;
+    if (n_rows == 8) {
+      _mm256_storeu_ps(o, acc[c]);
+    } else {
+      alignas(32) float tmp[8];
+      _mm256_store_ps(tmp, acc[c]);
+      std::memcpy(o, tmp, static_cast<size_t>(n_rows) * sizeof(float));
+    }
+  }
+}
+
+inline void run8_q6k_avx2(int64_t n, const std::byte* packed, int n_rows, const std::byte* a, size_t a_stride,
+                          int n_tok, float* out, int64_t out_stride) {
+  for_each_column_group<3>(n_tok, [&](auto nc, int t0) {
+    run8_q6k_avx2_cols<decltype(nc)::value>(n / QK_K, packed, n_rows, a + static_cast<size_t>(t0) * a_stride,
                                             a_stride, out + t0 * out_stride, out_stride);
   });
 }
@@ -418,6 +548,73 @@ void run16_q4k(int64_t n, const std::byte* packed, int n_rows, const std::byte* 
                float* out, int64_t out_stride) {
   for_each_column_group<6>(n_tok, [&](auto nc, int t0) {
     run16_q4k_cols<decltype(nc)::value, Vnni>(n / QK_K, packed, n_rows, a + static_cast<size_t>(t0) * a_stride,
+                                              a_stride, out + t0 * out_stride, out_stride);
+  });
+}
+
+// ---- Q6_K, 16 rows of 512 bits: maddubs pairs (BW) or vpdpbusd over a scale's 4 groups (VNNI, the
+// 6-bit values as the unsigned operand) scaled with one 32-bit multiply.
+template <int NC, bool Vnni>
+void run16_q6k_cols(int64_t nb, const std::byte* packed, int n_rows, const std::byte* a, size_t a_stride,
+                    float* out, int64_t out_stride) {
+#if !defined(__AVX512VNNI__)
+  static_assert(!Vnni, "the VNNI kernel needs a VNNI build");
+#endif
+  constexpr int R = 16;
+  constexpr size_t stride = q6k_gemm_block_stride(R);
+  const block_q8_K* act[NC];
+  for (int c = 0; c < NC; ++c) act[c] = reinterpret_cast<const block_q8_K*>(a + static_cast<size_t>(c) * a_stride);
+  __m512 acc[NC];
+  for (auto& v : acc) v = _mm512_setzero_ps();
+  for (int64_t b = 0; b < nb; ++b) {
+    const std::byte* blk = packed + static_cast<size_t>(b) * stride;
+    __m512i isum[NC];
+    for (auto& v : isum) v = _mm512_setzero_si512();
+    for (int j = 0; j < 16; ++j) {  // one scale: 16 elements, 4 groups
+      const __m512i sc = _mm512_loadu_si512(blk + 256 * R + j * R * 4);
+      const std::byte* q = blk + (j * 4) * R * 4;
+      const __m512i q0 = _mm512_loadu_si512(q), q1 = _mm512_loadu_si512(q + R * 4);
+      const __m512i q2 = _mm512_loadu_si512(q + 2 * R * 4), q3 = _mm512_loadu_si512(q + 3 * R * 4);
+      for (int c = 0; c < NC; ++c) {
+        const int8_t* y = act[c][b].qs + 16 * j;
+        const __m512i y0 = _mm512_set1_epi32(load4(y)), y1 = _mm512_set1_epi32(load4(y + 4));
+        const __m512i y2 = _mm512_set1_epi32(load4(y + 8)), y3 = _mm512_set1_epi32(load4(y + 12));
+#if defined(__AVX512VNNI__)
+        if constexpr (Vnni) {
+          __m512i p = _mm512_dpbusd_epi32(_mm512_setzero_si512(), q0, y0);
+          p = _mm512_dpbusd_epi32(p, q1, y1);
+          p = _mm512_dpbusd_epi32(p, q2, y2);
+          p = _mm512_dpbusd_epi32(p, q3, y3);
+          isum[c] = _mm512_add_epi32(isum[c], _mm512_mullo_epi32(p, _mm512_srai_epi32(sc, 16)));
+        } else
+#endif
+        {
+          const __m512i p01 = _mm512_add_epi16(_mm512_maddubs_epi16(q0, y0), _mm512_maddubs_epi16(q1, y1));
+          const __m512i p23 = _mm512_add_epi16(_mm512_maddubs_epi16(q2, y2), _mm512_maddubs_epi16(q3, y3));
+          isum[c] = _mm512_add_epi32(isum[c], _mm512_add_epi32(_mm512_madd_epi16(p01, sc), _mm512_madd_epi16(p23, sc)));
+        }
+      }
+    }
+    const __m512 d = _mm512_loadu_ps(blk + 352 * R);
+    for (int c = 0; c < NC; ++c) {
+      __m512i off = _mm512_setzero_si512();
+      for (int q = 0; q < 8; ++q) {
+        int32_t bs;
+        std::memcpy(&bs, act[c][b].bsums + 2 * q, 4);
+        off = _mm512_add_epi32(off, _mm512_madd_epi16(_mm512_loadu_si512(blk + 320 * R + q * R * 4), _mm512_set1_epi32(bs)));
+      }
+      const __m512i sumi = _mm512_sub_epi32(isum[c], _mm512_slli_epi32(off, 5));
+      acc[c] = _mm512_fmadd_ps(_mm512_mul_ps(d, _mm512_set1_ps(act[c][b].d)), _mm512_cvtepi32_ps(sumi), acc[c]);
+    }
+  }
+  for (int c = 0; c < NC; ++c) store16(out + c * out_stride, acc[c], n_rows);
+}
+
+template <bool Vnni>
+void run16_q6k(int64_t n, const std::byte* packed, int n_rows, const std::byte* a, size_t a_stride, int n_tok,
+               float* out, int64_t out_stride) {
+  for_each_column_group<6>(n_tok, [&](auto nc, int t0) {
+    run16_q6k_cols<decltype(nc)::value, Vnni>(n / QK_K, packed, n_rows, a + static_cast<size_t>(t0) * a_stride,
                                               a_stride, out + t0 * out_stride, out_stride);
   });
 }

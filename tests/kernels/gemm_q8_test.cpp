@@ -1,4 +1,4 @@
-// The interleaved GEMMs (src/kernels/gemm_q8.hpp: Q8_0, Q4_0, Q4_K) on every path this CPU runs, against the scalar
+// The interleaved GEMMs (src/kernels/gemm_q8.hpp: Q8_0, Q4_0, Q4_K, Q6_K) on every path this CPU runs, against the scalar
 // reference kernels: directly (pack + run on odd shapes, extreme quants) and through matmul/matmul_rows.
 // The integer block sums are exact and the f32 sum runs over the blocks in the reference's order, so the
 // tolerance is a few ulps (the kernels fuse the last multiply-add, the reference does not).
@@ -34,7 +34,7 @@ struct GemmCapGuard {
   ~GemmCapGuard() { kernels::cap_gemm_path(GemmPath::Avx512Vnni); }
 };
 
-DType act_type(DType weight) { return weight == DType::Q4_K ? DType::Q8_K : DType::Q8_0; }
+DType act_type(DType weight) { return weight == DType::Q4_K || weight == DType::Q6_K ? DType::Q8_K : DType::Q8_0; }
 
 // Activations of n_tok random token rows in the weight type's vec_dot format.
 std::vector<std::byte> activations(DType type, int64_t cols, int n_tok, uint32_t seed) {
@@ -85,7 +85,7 @@ TEST(GemmQ8, EveryPathMatchesTheScalarReference) {
   const auto paths = runnable_paths();
   if (paths.empty()) GTEST_SKIP() << "no GEMM path on this CPU/build (NEON and scalar keep the vec_dot kernels)";
   uint32_t seed = 1;
-  for (DType type : {DType::Q8_0, DType::Q4_0, DType::Q4_K}) {
+  for (DType type : {DType::Q8_0, DType::Q4_0, DType::Q4_K, DType::Q6_K}) {
     for (int64_t rows : {1, 7, 8, 9, 16, 17, 40}) {
       for (int64_t blocks : {1, 3}) {
         const int64_t cols = dtype_info(type).block_elems * blocks;
@@ -152,8 +152,8 @@ TEST(GemmQ8, MatmulTakesEveryPathAndMatmulRowsAgrees) {
   test::IsaGuard isa_guard;
   GemmCapGuard cap_guard;
   uint32_t seed = 50;
-  for (DType type : {DType::Q8_0, DType::Q4_0, DType::Q4_K}) {
-    const int64_t rows = 37, cols = type == DType::Q4_K ? 512 : 96, n_tok = 11;
+  for (DType type : {DType::Q8_0, DType::Q4_0, DType::Q4_K, DType::Q6_K}) {
+    const int64_t rows = 37, cols = dtype_info(type).block_elems == 256 ? 512 : 96, n_tok = 11;
     const auto data = test::random_weights(type, rows, cols, seed++);
     const WeightMatrix w{type, data.data(), rows, cols};
     const auto x = test::random_normal_floats(static_cast<size_t>(cols * n_tok), seed++);
