@@ -20,6 +20,8 @@ option(NAVEE_BUILD_TESTS "Build the tests" ON)
 option(NAVEE_BUILD_BENCH "Build the benchmarks" ON)
 # The ARM64 cross build only needs the library and the kernel tests.
 option(NAVEE_KERNELS_ONLY "Build only core + kernels (+ their tests)" OFF)
+# The trainer of the embedded model (trainer/, issue 11): needs Debian's libtorch-dev (scripts/setup --trainer).
+option(NAVEE_TRAINER "Build navee-train (libtorch)" OFF)
 
 include(cmake/NaveeWarnings.cmake)
 include(cmake/NaveeIsa.cmake)
@@ -50,6 +52,9 @@ add_subdirectory(src)
 if(NAVEE_BUILD_APPS AND NOT NAVEE_KERNELS_ONLY)
   add_subdirectory(apps/navee)
   add_subdirectory(tools)
+  if(NAVEE_TRAINER)
+    add_subdirectory(trainer)
+  endif()
 endif()
 if(NAVEE_BUILD_TESTS)
   add_subdirectory(tests)

@@ -84,6 +84,10 @@ if(NOT NAVEE_KERNELS_ONLY)
   if(TARGET navee_demo_scene)
     navee_test_area(demo LIBS navee_demo_scene UNITY)
   endif()
+  # libtorch against navee on the embedded model (trainer/, only with -DNAVEE_TRAINER=ON).
+  if(TARGET navee_trainer)
+    navee_test_area(trainer LIBS navee_trainer)
+  endif()
 endif()
 
 if(NAVEE_FUZZ)

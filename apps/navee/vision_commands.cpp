@@ -39,7 +39,8 @@ void add_vision_options(CLI::App* cmd, VisionArgs& a) {
   cmd->add_option("--image", a.image, "image file (JPEG or PNG)")->required();
   cmd->add_option("--threads,-t", a.threads, "worker threads (0: all cores)");
   cmd->add_flag("--pad-to-square", a.pad_to_square,
-                "LLaVA-1.5 files: original LLaVA's pad-to-square with the mean colour instead of HF's centre crop");
+                "LLaVA-1.5 files: original LLaVA's pad-to-square with the mean colour instead of HF's centre crop "
+                "(the default for files whose clip.vision.image_aspect_ratio is pad)");
 }
 
 ImageEmbedding embed(const VisionArgs& a, const ClipVisionModel& clip, ThreadPool& pool, double& decode_ms) {
@@ -47,7 +48,7 @@ ImageEmbedding embed(const VisionArgs& a, const ClipVisionModel& clip, ThreadPoo
   const ImageRGB8 image = decode_image_file(a.image);
   decode_ms = ms_since(t0);
   LlavaImageOptions o;
-  o.llava15_mode = a.pad_to_square ? Llava15Mode::kPadToSquare : Llava15Mode::kCenterCrop;
+  if (a.pad_to_square) o.llava15_mode = Llava15Mode::kPadToSquare;  // else what the file says
   return embed_image(clip, image, o, pool);
 }
 

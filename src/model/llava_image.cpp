@@ -1,5 +1,6 @@
 #include <navee/core/error.hpp>
 #include <navee/gguf/reader.hpp>
+#include <navee/model/dsvl2_image.hpp>
 #include <navee/model/llava_image.hpp>
 
 #include <chrono>
@@ -58,9 +59,15 @@ std::vector<float> pack_anyres_features(const AnyresGeometry& g, std::span<const
   return out;
 }
 
+Llava15Mode llava15_mode_of(const ClipVisionModel& clip) {
+  const auto ratio = clip.file().get_string("clip.vision.image_aspect_ratio");
+  return ratio && *ratio == "pad" ? Llava15Mode::kPadToSquare : Llava15Mode::kCenterCrop;
+}
+
 ImageEmbedding embed_image(const ClipVisionModel& clip, const ImageRGB8& image, const LlavaImageOptions& options,
                            ThreadPool& pool) {
   const auto& hp = clip.hparams();
+  if (hp.projector == ClipProjector::DeepseekVl2) return embed_image_dsvl2(clip, image, options.dsvl2_cropping, pool);
   const int tile = static_cast<int>(hp.image_size);
   const ImageNormalization norm{hp.image_mean, hp.image_std};
   ImageEmbedding e;
@@ -74,7 +81,7 @@ ImageEmbedding embed_image(const ClipVisionModel& clip, const ImageRGB8& image, 
     e.geometry = at.geometry;
     tiles = std::move(at.tiles);
   } else {
-    tiles.push_back(preprocess_llava15(image, tile, options.llava15_mode, norm));
+    tiles.push_back(preprocess_llava15(image, tile, options.llava15_mode.value_or(llava15_mode_of(clip)), norm));
   }
   e.n_tiles = static_cast<int>(tiles.size());
   std::vector<float> pixels(static_cast<size_t>(clip.tile_floats()) * tiles.size());

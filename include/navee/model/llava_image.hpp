@@ -21,8 +21,17 @@
 namespace navee {
 
 struct LlavaImageOptions {
-  Llava15Mode llava15_mode = Llava15Mode::kCenterCrop;  // for files without grid pinpoints
+  // For files without grid pinpoints. Unset: what the file says (llava15_mode_of).
+  std::optional<Llava15Mode> llava15_mode;
+  // deepseek-vl2 files: false when the conversation holds more than two images (the reference then gives
+  // every image the 1x1 canvas instead of its best tiling).
+  bool dsvl2_cropping = true;
 };
+
+// How the file's LLaVA-1.5 tiles are made when the caller does not say: pad-to-square when its
+// clip.vision.image_aspect_ratio is "pad" (original LLaVA-1.5's image_aspect_ratio, which navee's trained
+// embedded model declares), HF's centre crop otherwise.
+Llava15Mode llava15_mode_of(const ClipVisionModel& clip);
 
 struct ImageEmbedding {
   std::vector<float> rows;  // [n_rows][n_embd]
