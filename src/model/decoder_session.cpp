@@ -29,8 +29,8 @@ void product(Numerics numerics, const WeightMatrix& w, const float* x, int64_t n
   }
 }
 
-void round_to_f16(float* x, int64_t n) {
-  for (int64_t i = 0; i < n; ++i) x[i] = f16_to_f32(f32_to_f16(x[i]));
+void store_f16(const float* x, int64_t n, uint16_t* out) {
+  for (int64_t i = 0; i < n; ++i) out[i] = f32_to_f16(x[i]);
 }
 
 }  // namespace
@@ -47,8 +47,8 @@ DecoderSession::DecoderSession(std::shared_ptr<const LlamaModel> model, const Se
   // DeepSeekMoE models keep a cache of their own (decoder_session_deepseek.cpp).
   if (hp.deepseek) allocate_deepseek_cache();
   for (int l = 0; l < (hp.deepseek ? 0 : max_depth_); ++l) {
-    k_cache_.emplace_back(new float[static_cast<size_t>(n_ctx_) * kv_dim]);
-    v_cache_.emplace_back(new float[static_cast<size_t>(n_ctx_) * kv_dim]);
+    k_cache_.emplace_back(new uint16_t[static_cast<size_t>(n_ctx_) * kv_dim]);
+    v_cache_.emplace_back(new uint16_t[static_cast<size_t>(n_ctx_) * kv_dim]);
   }
   kv_len_.assign(static_cast<size_t>(max_depth_), 0);
   if (options.prefetch_depth < -1 || options.prefetch_depth > max_depth_)
@@ -61,6 +61,13 @@ void DecoderSession::prefetch_weights(int depth) const {
   prefetch_pages(model_->head_bytes());
   for (int l = 0; l < depth; ++l)
     for (const auto bytes : model_->block_bytes(l)) prefetch_pages(bytes);
+}
+
+uint64_t DecoderSession::kv_cache_bytes() const {
+  const auto& hp = model_->hparams();
+  if (hp.deepseek) return deepseek_cache_bytes();
+  return uint64_t{2} * sizeof(uint16_t) * static_cast<uint64_t>(max_depth_) * static_cast<uint64_t>(n_ctx_) *
+         static_cast<uint64_t>(hp.n_head_kv) * static_cast<uint64_t>(hp.head_dim);
 }
 
 int DecoderSession::cached_depth() const {
@@ -173,23 +180,23 @@ void DecoderSession::run_block(int layer, std::vector<float>& x, int64_t n, int6
   ensure(attn_, un * static_cast<size_t>(q_dim));
   ensure(gate_, un * static_cast<size_t>(hp.n_ff));
   ensure(up_, un * static_cast<size_t>(hp.n_ff));
+  ensure(k_new_, un * static_cast<size_t>(kv_dim));
+  ensure(v_new_, un * static_cast<size_t>(kv_dim));
 
-  // Attention. K and V go straight into this block's cache rows.
+  // Attention. K and V are computed in f32, then stored into this block's f16 cache rows.
   for (int64_t t = 0; t < n; ++t)
     rms_norm(x.data() + t * n_embd, b.attn_norm.data, n_embd, hp.rms_eps, xn_.data() + t * n_embd);
-  float* k_rows = k_cache_[static_cast<size_t>(layer)].get() + pos0 * kv_dim;
-  float* v_rows = v_cache_[static_cast<size_t>(layer)].get() + pos0 * kv_dim;
   product(numerics_, b.wq, xn_.data(), n, q_.data(), q_dim, pool_);
-  product(numerics_, b.wk, xn_.data(), n, k_rows, kv_dim, pool_);
-  product(numerics_, b.wv, xn_.data(), n, v_rows, kv_dim, pool_);
+  product(numerics_, b.wk, xn_.data(), n, k_new_.data(), kv_dim, pool_);
+  product(numerics_, b.wv, xn_.data(), n, v_new_.data(), kv_dim, pool_);
   for (int64_t t = 0; t < n; ++t) {
     rope(q_.data() + t * q_dim, hp.n_head, hp.head_dim, pos0 + t, hp.rope);
-    rope(k_rows + t * kv_dim, hp.n_head_kv, hp.head_dim, pos0 + t, hp.rope);
+    rope(k_new_.data() + t * kv_dim, hp.n_head_kv, hp.head_dim, pos0 + t, hp.rope);
   }
-  // llama.cpp keeps its KV cache in f16; rounding the rows the same way keeps near-tied logits ordered as
-  // they are there (the stored f32 then holds exactly the f16 value).
-  round_to_f16(k_rows, n * kv_dim);
-  round_to_f16(v_rows, n * kv_dim);
+  // llama.cpp keeps its KV cache in f16, and so does this one: half the memory of f32, and rounding the
+  // rows as it does keeps near-tied logits ordered as they are there.
+  store_f16(k_new_.data(), n * kv_dim, k_cache_[static_cast<size_t>(layer)].get() + pos0 * kv_dim);
+  store_f16(v_new_.data(), n * kv_dim, v_cache_[static_cast<size_t>(layer)].get() + pos0 * kv_dim);
   kv_len_[static_cast<size_t>(layer)] = pos0 + n;
   run_attention(layer, n, pos0);
   // Wo · attn, added to the residual.
@@ -212,8 +219,8 @@ void DecoderSession::run_block(int layer, std::vector<float>& x, int64_t n, int6
 
 void DecoderSession::run_attention(int layer, int64_t n, int64_t pos0) {
   const auto& hp = model_->hparams();
-  const float* k = k_cache_[static_cast<size_t>(layer)].get();
-  const float* v = v_cache_[static_cast<size_t>(layer)].get();
+  const uint16_t* k = k_cache_[static_cast<size_t>(layer)].get();
+  const uint16_t* v = v_cache_[static_cast<size_t>(layer)].get();
   AttentionShape shape;
   shape.n_heads = hp.n_head;
   shape.n_kv_heads = hp.n_head_kv;

@@ -64,6 +64,9 @@ class DecoderSession {
   int64_t n_past() const { return n_past_; }
   Numerics numerics() const { return numerics_; }
   ThreadPool& pool() { return pool_; }
+  // Bytes reserved for the KV cache (f16 K and V rows, n_ctx positions, max_depth blocks; DeepSeekMoE
+  // models: their f32 cache); pages that were never written cost no resident memory.
+  uint64_t kv_cache_bytes() const;
   // Deepest exit the next call may use: every cached position must have been run at least that deep.
   int cached_depth() const;
 
@@ -117,9 +120,9 @@ class DecoderSession {
   int64_t n_ctx_ = 0;
   Numerics numerics_ = Numerics::Exact;
   int64_t n_past_ = 0;
-  // Per block: K and V rows [n_ctx][n_head_kv * head_dim], and how many positions are valid.
-  // Allocated uninitialised so that untouched cache pages cost no memory.
-  std::vector<std::unique_ptr<float[]>> k_cache_, v_cache_;
+  // Per block: K and V rows [n_ctx][n_head_kv * head_dim] as IEEE half bits (llama.cpp's cache type),
+  // and how many positions are valid. Allocated uninitialised so that untouched pages cost no memory.
+  std::vector<std::unique_ptr<uint16_t[]>> k_cache_, v_cache_;
   std::vector<int64_t> kv_len_;
   // DeepSeekMoE models instead: per block f32 rows, K [n_ctx][n_head_kv * head_dim] and V alike for MHA,
   // K [n_ctx][kv_lora + rope] (the normalised latent and the roped shared key) and no V for latent
@@ -127,7 +130,7 @@ class DecoderSession {
   // scores are near-tied (golden/README: margins down to 2e-6); Numerics::LlamaCpp rounds the rows to f16.
   std::vector<std::unique_ptr<float[]>> ds_k_cache_, ds_v_cache_;
   // Scratch reused across calls (grown on demand).
-  std::vector<float> xn_, q_, attn_, gate_, up_;
+  std::vector<float> xn_, q_, attn_, gate_, up_, k_new_, v_new_;
 };
 
 }  // namespace navee
