@@ -1,4 +1,5 @@
 #include <navee/core/error.hpp>
+#include <navee/gguf/reader.hpp>
 #include <navee/model/prompt_template.hpp>
 
 namespace navee {
@@ -16,6 +17,7 @@ std::optional<PromptTemplate> prompt_template_from_name(std::string_view name) {
   if (name == "vicuna") return PromptTemplate::Vicuna;
   if (name == "mistral") return PromptTemplate::Mistral;
   if (name == "raw") return PromptTemplate::Raw;
+  if (name == "deepseek-vl2") return PromptTemplate::DeepseekVl2;
   return std::nullopt;
 }
 
@@ -24,9 +26,39 @@ std::string_view prompt_template_name(PromptTemplate t) {
     case PromptTemplate::Vicuna: return "vicuna";
     case PromptTemplate::Mistral: return "mistral";
     case PromptTemplate::Raw: return "raw";
+    case PromptTemplate::DeepseekVl2: return "deepseek-vl2";
   }
   return "raw";
 }
+
+std::optional<PromptTemplate> prompt_template_of_model(const gguf::Reader& model) {
+  const auto name = model.get_string("navee.prompt_template");
+  if (!name) return std::nullopt;
+  const auto t = prompt_template_from_name(*name);
+  if (!t) fail("{}: navee.prompt_template is '{}', expected {}", model.display_name(), *name, kPromptTemplateNames);
+  return t;
+}
+
+PromptTemplate choose_prompt_template(std::string_view name, const gguf::Reader& model) {
+  if (!name.empty()) {
+    const auto t = prompt_template_from_name(name);
+    if (!t) fail("--template '{}': expected {}", name, kPromptTemplateNames);
+    return *t;
+  }
+  return prompt_template_of_model(model).value_or(PromptTemplate::Vicuna);
+}
+
+namespace {
+
+// DeepSeek-VL2's whitespace strip (Python's str.strip, ASCII whitespace) of the user's content.
+std::string strip(std::string_view s) {
+  const auto ws = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; };
+  while (!s.empty() && ws(s.front())) s.remove_prefix(1);
+  while (!s.empty() && ws(s.back())) s.remove_suffix(1);
+  return std::string(s);
+}
+
+}  // namespace
 
 std::string apply_prompt_template(PromptTemplate t, std::string_view user_text, bool with_image) {
   std::string user(user_text);
@@ -35,8 +67,30 @@ std::string apply_prompt_template(PromptTemplate t, std::string_view user_text, 
     case PromptTemplate::Vicuna: return std::string(kVicunaSystem) + " USER: " + user + " ASSISTANT:";
     case PromptTemplate::Mistral: return "[INST] " + user + " [/INST]";
     case PromptTemplate::Raw: return user;
+    // format_messages_v2 for one user turn and the empty assistant turn (inference mode): the content
+    // stripped, then "\n\n" (sep) and the assistant role with ":" and nothing after it.
+    case PromptTemplate::DeepseekVl2: return "<|User|>: " + strip(user) + "\n\n<|Assistant|>:";
   }
   return user;
+}
+
+std::vector<int32_t> expand_image_chunks(const std::vector<PromptChunk>& chunks, int32_t image_token_id,
+                                         const std::vector<int64_t>& image_tokens) {
+  std::vector<int32_t> ids;
+  size_t k = 0;
+  for (const PromptChunk& c : chunks) {
+    if (c.kind == PromptChunk::Kind::Text) {
+      ids.insert(ids.end(), c.tokens.begin(), c.tokens.end());
+      continue;
+    }
+    if (k >= image_tokens.size())
+      fail("prompt: image {} has no token count ({} given)", k + 1, image_tokens.size());
+    if (image_tokens[k] < 0) fail("prompt: image {} has a negative token count {}", k + 1, image_tokens[k]);
+    ids.insert(ids.end(), static_cast<size_t>(image_tokens[k]), image_token_id);
+    ++k;
+  }
+  if (k != image_tokens.size()) fail("prompt: {} token counts given for {} images", image_tokens.size(), k);
+  return ids;
 }
 
 std::vector<PromptChunk> tokenize_prompt(const Tokenizer& tokenizer, std::string_view prompt) {
