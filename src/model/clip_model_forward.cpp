@@ -66,6 +66,7 @@ std::vector<float> ClipVisionModel::encode(std::span<const float> pixels, int64_
 
 void ClipVisionModel::encode(std::span<const float> pixels, int64_t n_tiles, std::span<float> out,
                              ThreadPool& pool) const {
+  if (hp_.projector == ClipProjector::DeepseekVl2) return encode_siglip(pixels, n_tiles, out, nullptr, pool);
   const ClipHparams& hp = hp_;
   const int64_t e = hp.n_embd;
   const int64_t ps = hp.patch_size;

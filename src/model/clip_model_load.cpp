@@ -64,10 +64,11 @@ struct ClipLoader {
     const auto& patch = find_checked(f, "v.patch_embd.weight", {ps, ps, 3, e});
     m->patch_embd_ = as_matrix(f, patch, ps * ps * 3, e);
     m->patch_bias_ = optional_vec(f, "v.patch_embd.bias", e);
-    m->class_embd_ = vec(f, "v.class_embd", e);
+    if (hp.class_embd) m->class_embd_ = vec(f, "v.class_embd", e);
     m->position_embd_ = matrix(f, "v.position_embd.weight", e, hp.n_positions());
     m->pre_ln_ = optional_norm(f, "v.pre_ln", e);
-    m->post_ln_ = optional_norm(f, "v.post_ln", e);
+    // SigLIP's final LayerNorm is part of its output (deepseek-vl2).
+    m->post_ln_ = hp.projector == ClipProjector::DeepseekVl2 ? norm(f, "v.post_ln", e) : optional_norm(f, "v.post_ln", e);
 
     // Only the blocks the feature layers need; a file may store more.
     m->blocks_.resize(static_cast<size_t>(hp.blocks_to_run()));
@@ -84,14 +85,17 @@ struct ClipLoader {
     }
 
     // The projector's widths come from its tensors: legacy files write projection_dim 768 regardless.
-    const int64_t in = e * static_cast<int64_t>(hp.feature_layers.size());
+    // deepseek-vl2's projector reads 2x2 unfolded patches: 4 x n_embd features.
+    const int64_t in = hp.projector == ClipProjector::DeepseekVl2
+                           ? e * hp.dsvl2.downsample * hp.dsvl2.downsample
+                           : e * static_cast<int64_t>(hp.feature_layers.size());
     const char* first = "mm.0.weight";
     const gguf::TensorInfo* t0 = f.find_tensor(first);
     if (t0 == nullptr) fail("{}: tensor '{}' is missing (expected shape [{}, n_hidden])", f.display_name(), first, in);
     if (t0->ne.size() != 2 || t0->ne[0] != in)
       fail("{}: tensor '{}' has shape {}, expected [{}, n_hidden]", f.display_name(), first, t0->shape_string(), in);
     const int64_t hidden = t0->ne[1];
-    const std::string second = hp.projector == ClipProjector::Mlp ? "mm.2" : "mm.3";
+    const std::string second = hp.projector == ClipProjector::MlpNorm ? "mm.3" : "mm.2";
     const gguf::TensorInfo* t2 = f.find_tensor(second + ".weight");
     if (t2 == nullptr)
       fail("{}: tensor '{}.weight' is missing (expected shape [{}, n_output])", f.display_name(), second, hidden);
@@ -108,6 +112,10 @@ struct ClipLoader {
 
     if (f.find_tensor("model.image_newline") != nullptr) m->image_newline_ = vec(f, "model.image_newline", m->n_out_);
     else m->image_newline_ = optional_vec(f, "v.image_newline", m->n_out_);
+    if (hp.projector == ClipProjector::DeepseekVl2) {
+      if (m->image_newline_.n == 0) m->image_newline_ = vec(f, "v.image_newline", m->n_out_);  // names what is missing
+      m->view_separator_ = vec(f, "v.view_seperator", m->n_out_);
+    }
     return m;
   }
 };
@@ -118,6 +126,11 @@ std::shared_ptr<const ClipVisionModel> ClipVisionModel::load(const std::filesyst
 
 std::shared_ptr<const ClipVisionModel> ClipVisionModel::from_reader(std::shared_ptr<const gguf::Reader> file) {
   return ClipLoader::load(std::move(file));
+}
+
+std::optional<std::span<const float>> ClipVisionModel::view_separator() const {
+  if (view_separator_.n == 0) return std::nullopt;
+  return std::span<const float>(view_separator_.data, static_cast<size_t>(view_separator_.n));
 }
 
 std::optional<std::span<const float>> ClipVisionModel::image_newline() const {

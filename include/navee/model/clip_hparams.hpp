@@ -14,7 +14,17 @@ class Reader;
 namespace navee {
 
 enum class ClipActivation { QuickGelu, Gelu, Silu };  // clip.use_gelu / clip.use_silu; neither: quick-GELU
-enum class ClipProjector { Mlp, MlpNorm };             // clip.projector_type "mlp" / "mlp_norm"
+// clip.projector_type "mlp" / "mlp_norm" / "deepseek-vl2" (SigLIP tower, 2x2 unfold + MLP; its tower's
+// GELU is the tanh approximation whatever `activation` says: docs/deepseek-vl2.md).
+enum class ClipProjector { Mlp, MlpNorm, DeepseekVl2 };
+
+// DeepSeek-VL2's dynamic tiling (clip.vision.deepseek_vl2.*): the canvases a local view may take, the
+// ImageOps.pad fill, and the projector's unfold size.
+struct DeepseekVl2Tiling {
+  std::vector<std::array<int, 2>> candidates;  // [width, height], list order (ties pick the earlier)
+  std::array<uint8_t, 3> pad_color{127, 127, 127};
+  int downsample = 2;
+};
 
 struct ClipHparams {
   int64_t image_size = 0;      // clip.vision.image_size (336)
@@ -35,10 +45,19 @@ struct ClipHparams {
   std::vector<int> feature_layers;
   ClipActivation activation = ClipActivation::QuickGelu;
   ClipProjector projector = ClipProjector::Mlp;
+  bool class_embd = true;    // CLIP's CLS token at position 0; SigLIP (deepseek-vl2) has none
+  DeepseekVl2Tiling dsvl2;   // deepseek-vl2 only
 
+  // Whole patches per side: SigLIP-384/14 covers pixels 0..377 and ignores the rest, as timm does.
   int64_t patches_per_side() const { return image_size / patch_size; }
   int64_t n_patches() const { return patches_per_side() * patches_per_side(); }  // 576 image tokens
-  int64_t n_positions() const { return n_patches() + 1; }                        // + CLS
+  int64_t n_positions() const { return n_patches() + (class_embd ? 1 : 0); }     // + CLS
+  // Rows the projector gives per tile: every patch, or deepseek-vl2's ceil(side / 2)^2 unfolded blocks.
+  int64_t n_tile_tokens() const {
+    if (projector != ClipProjector::DeepseekVl2) return n_patches();
+    const int64_t s = (patches_per_side() + dsvl2.downsample - 1) / dsvl2.downsample;
+    return s * s;
+  }
   int blocks_to_run() const;  // the deepest feature layer
 
   // Throws navee::Error naming the file and key for a missing, ill-typed or inconsistent value.

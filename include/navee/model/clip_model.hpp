@@ -46,12 +46,17 @@ class ClipVisionModel {
 
   const ClipHparams& hparams() const { return hp_; }
   const gguf::Reader& file() const { return *file_; }
-  int64_t n_image_tokens() const { return hp_.n_patches(); }  // rows per tile (576)
+  int64_t n_image_tokens() const { return hp_.n_tile_tokens(); }  // rows per tile (576; deepseek-vl2: 196)
   int64_t n_output_embd() const { return n_out_; }           // projector output width (= text n_embd)
   int64_t tile_floats() const { return 3 * hp_.image_size * hp_.image_size; }
   // model.image_newline / v.image_newline [n_output_embd], or nullopt when the file has none.
   std::optional<std::span<const float>> image_newline() const;
   const ClipBlock& block(int i) const { return blocks_.at(static_cast<size_t>(i)); }
+  // deepseek-vl2: v.view_seperator [n_output_embd] (between the global view and the local tiles).
+  std::optional<std::span<const float>> view_separator() const;
+  // deepseek-vl2: the SigLIP tower's output after its final LayerNorm, [n_tiles][n_patches][n_embd] (the
+  // projector's input; siglip_forward.cpp).
+  std::vector<float> tower_features(std::span<const float> pixels, int64_t n_tiles, ThreadPool& pool) const;
 
   // Encodes n_tiles tiles of normalised pixels, each [3][image_size][image_size] (planar RGB,
   // (x/255 - mean) / std), into out = [n_tiles][n_image_tokens][n_output_embd]. Throws navee::Error when
@@ -62,6 +67,9 @@ class ClipVisionModel {
  private:
   ClipVisionModel() = default;
   friend struct ClipLoader;
+  // The deepseek-vl2 forward (siglip_forward.cpp); tower_out receives the tower features when set.
+  void encode_siglip(std::span<const float> pixels, int64_t n_tiles, std::span<float> out,
+                     std::vector<float>* tower_out, ThreadPool& pool) const;
 
   std::shared_ptr<const gguf::Reader> file_;
   ClipHparams hp_;
@@ -75,6 +83,7 @@ class ClipVisionModel {
   ClipLinear mm_a_, mm_b_;
   ClipNorm mm_norm_a_, mm_norm_b_;
   NormWeight image_newline_;
+  NormWeight view_separator_;  // deepseek-vl2 only
   int64_t n_out_ = 0;
 };
 
