@@ -12,8 +12,9 @@
 
 namespace navee::demo::draw {
 
+// Trivial (no member initialisers), so that a canvas of them is zeroed by one memset.
 struct Rgb {
-  float r = 0, g = 0, b = 0;
+  float r, g, b;
 };
 inline Rgb mix(Rgb a, Rgb b, float t) { return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t}; }
 inline Rgb scale(Rgb c, float k) { return {c.r * k, c.g * k, c.b * k}; }

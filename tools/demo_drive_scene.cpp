@@ -87,7 +87,9 @@ Scene make_drive_scene(const DriveSceneSpec& spec) {
     o.look = d.look;
     o.far = static_cast<float>(1.0 - t);
     const int bottom = std::min(s.height - 3, round_to_int(cam.ground_y(t)));
-    int h = std::min(bottom - 2, std::max(24, round_to_int(size.height_m * enlarge * cam.px_per_m(t))));
+    const int min_height = d.kind == ObjectKind::Cone ? 20 : 28;  // as generate_frame's smallest (at 360 rows)
+    int h = std::min(bottom - 2, std::max(round_to_int(min_height * s.height / 360.0),
+                                          round_to_int(size.height_m * enlarge * cam.px_per_m(t))));
     int w = std::max(4, round_to_int(h * size.width_m / size.height_m));
     if (w > s.width - 8) {  // a bus side-on near the camera: keep it in the frame at its proportions
       w = s.width - 8;

@@ -47,7 +47,7 @@ struct DriveSceneSpec {
 // Pixel layout of a drive frame; no randomness beyond the spec, so equal specs give equal scenes. The
 // light's housing is drawn larger than its true size (10 px wide 60 m out, 36 px at the stop line), so
 // that a camera-sized crop still shows which lamp is lit; objects keep to true perspective, somewhat
-// enlarged (at least 24 px tall), and are kept wholly inside the frame (their boxes too). Objects are
+// enlarged (at least 28 px tall at 360 rows, cones 20), and are kept wholly inside the frame (their boxes too). Objects are
 // drawn far to near: scene.objects holds them in that order (stable for equal distances).
 Scene make_drive_scene(const DriveSceneSpec& spec);
 

@@ -205,7 +205,7 @@ GeneratedFrame generate_frame(uint64_t seed, uint64_t index, const GenerateOptio
   };
   if (presence & 1)
     for (int i = rng.between(1, 3); i > 0; --i)
-      rng.chance(0.5) ? want(ObjectKind::Pedestrian, View::Side, 30) : want(ObjectKind::Cyclist, View::Side, 30);
+      rng.chance(0.5) ? want(ObjectKind::Pedestrian, View::Side, 28) : want(ObjectKind::Cyclist, View::Side, 28);
   if (presence & 2)
     for (int i = rng.between(1, 2); i > 0; --i) {
       const double u = rng.uniform();

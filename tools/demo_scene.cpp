@@ -209,39 +209,50 @@ void draw_rain(Canvas& c, const Scene& s) {
   }
 }
 
-// A [1 2 1] / 4 blur in x then y.
+// A [1 2 1] / 4 blur in x, then in y, a row at a time (cache-friendly).
 void blur3(Canvas& c) {
-  std::vector<Rgb> line(static_cast<size_t>(std::max(c.width(), c.height())));
-  const auto blur_line = [&](auto get, int n) {
-    for (int i = 0; i < n; ++i) line[static_cast<size_t>(i)] = get(i);
-    for (int i = 0; i < n; ++i) {
-      const Rgb a = line[static_cast<size_t>(std::max(0, i - 1))], m = line[static_cast<size_t>(i)],
-                b = line[static_cast<size_t>(std::min(n - 1, i + 1))];
-      get(i) = {(a.r + 2 * m.r + b.r) / 4, (a.g + 2 * m.g + b.g) / 4, (a.b + 2 * m.b + b.b) / 4};
-    }
+  const int w = c.width(), h = c.height();
+  const auto tap = [](Rgb a, Rgb m, Rgb b) {
+    return Rgb{(a.r + 2 * m.r + b.r) * 0.25f, (a.g + 2 * m.g + b.g) * 0.25f, (a.b + 2 * m.b + b.b) * 0.25f};
   };
-  for (int y = 0; y < c.height(); ++y) blur_line([&](int x) -> Rgb& { return c.at(x, y); }, c.width());
-  for (int x = 0; x < c.width(); ++x) blur_line([&](int y) -> Rgb& { return c.at(x, y); }, c.height());
+  std::vector<Rgb> copy(static_cast<size_t>(w));
+  for (int y = 0; y < h; ++y) {
+    Rgb* row = c.row(y);
+    std::copy(row, row + w, copy.begin());
+    for (int x = 0; x < w; ++x)
+      row[x] = tap(copy[static_cast<size_t>(std::max(0, x - 1))], copy[static_cast<size_t>(x)],
+                   copy[static_cast<size_t>(std::min(w - 1, x + 1))]);
+  }
+  std::vector<Rgb> above(c.row(0), c.row(0) + w), here(static_cast<size_t>(w));
+  for (int y = 0; y < h; ++y) {
+    Rgb* row = c.row(y);
+    std::copy(row, row + w, here.begin());
+    const Rgb* below = c.row(std::min(h - 1, y + 1));
+    for (int x = 0; x < w; ++x)
+      row[x] = tap(above[static_cast<size_t>(x)], here[static_cast<size_t>(x)], below[x]);
+    std::swap(above, here);
+  }
 }
 
 // Sensor noise: a fixed value in [-1, 1) per pixel (four pixels per 64-bit hash), times the amplitude.
 ImageRGB8 to_rgb8(Canvas& c, uint64_t noise_seed, double amplitude) {
   ImageRGB8 image(c.width(), c.height());
   const auto a = static_cast<float>(amplitude);
+  std::vector<float> noise(static_cast<size_t>(c.width()));
   for (int y = 0; y < c.height(); ++y) {
+    for (int x = 0; x < c.width(); x += 4) {
+      uint64_t bits = mix_bits(noise_seed ^ (static_cast<uint64_t>(y) << 32 | static_cast<uint32_t>(x)));
+      for (int k = x; k < std::min(x + 4, c.width()); ++k, bits >>= 16)
+        noise[static_cast<size_t>(k)] = a * (static_cast<float>(bits & 0xffff) * (2.0f / 65536.0f) - 1.0f);
+    }
     const Rgb* row = c.row(y);
     uint8_t* out = image.at(0, y);
-    uint64_t bits = 0;
-    for (int x = 0; x < c.width(); ++x) {
-      if (x % 4 == 0) bits = mix_bits(noise_seed ^ (static_cast<uint64_t>(y) << 32 | static_cast<uint32_t>(x)));
-      const float n = a * (static_cast<float>(bits & 0xffff) * (2.0f / 65536.0f) - 1.0f);
-      bits >>= 16;
-      const Rgb p = row[x];
-      // Rounded half up (the values are clamped non-negative first): lround is a libm call per channel.
-      out[0] = static_cast<uint8_t>(std::clamp(p.r + n, 0.0f, 255.0f) + 0.5f);
-      out[1] = static_cast<uint8_t>(std::clamp(p.g + n, 0.0f, 255.0f) + 0.5f);
-      out[2] = static_cast<uint8_t>(std::clamp(p.b + n, 0.0f, 255.0f) + 0.5f);
-      out += 3;
+    // Rounded half up (the values are clamped non-negative first): lround is a libm call per channel.
+    for (int x = 0; x < c.width(); ++x, out += 3) {
+      const float n = noise[static_cast<size_t>(x)];
+      out[0] = static_cast<uint8_t>(std::clamp(row[x].r + n, 0.0f, 255.0f) + 0.5f);
+      out[1] = static_cast<uint8_t>(std::clamp(row[x].g + n, 0.0f, 255.0f) + 0.5f);
+      out[2] = static_cast<uint8_t>(std::clamp(row[x].b + n, 0.0f, 255.0f) + 0.5f);
     }
   }
   return image;
