@@ -163,17 +163,25 @@ void online_softmax(const float* s, int64_t lds, int rows, int64_t cols, int64_t
   constexpr int64_t kMaxCols = 256;
   alignas(64) float x[kMaxCols + W];
   const int64_t padded = (cols + W - 1) / W * W;
+  const typename P::V vscale = P::set1(scale);
   for (int i = 0; i < rows; ++i) {
     const float* row = s + i * lds;
-    float mx = m[i];
-    for (int64_t j = 0; j < cols; ++j) {
+    int64_t j = 0;
+    typename P::V vmax = P::set1(m[i]);
+    for (; j + W <= cols; j += W) {
+      const typename P::V xv = P::mul(P::load(row + j), vscale);
+      P::store(x + j, xv);
+      vmax = P::max(vmax, xv);
+    }
+    float mx = P::hmax(vmax);
+    for (; j < cols; ++j) {
       x[j] = row[j] * scale;
       mx = std::max(mx, x[j]);
     }
-    for (int64_t j = cols; j < padded; ++j) x[j] = -std::numeric_limits<float>::infinity();
+    for (j = cols; j < padded; ++j) x[j] = -std::numeric_limits<float>::infinity();
     const typename P::V vm = P::set1(mx);
     typename P::V sum = P::zero();
-    for (int64_t j = 0; j < padded; j += W) {
+    for (j = 0; j < padded; j += W) {
       const typename P::V e = P::exp(P::sub(P::load(x + j), vm));
       P::store(x + j, e);
       sum = P::add(sum, e);
@@ -183,7 +191,7 @@ void online_softmax(const float* s, int64_t lds, int rows, int64_t cols, int64_t
     l[i] = l[i] * a + P::hsum(sum);
     m[i] = mx;
     float* dst = p + (i / MR) * kt * MR + i % MR;
-    for (int64_t j = 0; j < cols; ++j) dst[j * MR] = x[j];
+    for (j = 0; j < cols; ++j) dst[j * MR] = x[j];
   }
 }
 

@@ -16,6 +16,9 @@ struct ScalarPolicy {
   static void store(float* p, V v) { *p = v; }
   static V bcast(const float* p) { return *p; }
   static V fmadd(V a, V b, V c) { return std::fma(a, b, c); }
+  static V mul(V a, V b) { return a * b; }
+  static V max(V a, V b) { return a > b ? a : b; }
+  static float hmax(V v) { return v; }
   static V set1(float f) { return f; }
   static V add(V a, V b) { return a + b; }
   static V sub(V a, V b) { return a - b; }

@@ -1,6 +1,10 @@
-// Scalar ViT element-wise ops. Sums are accumulated in double: a row of LayerNorm is at most a few
-// thousand values, and the reference (torch, numpy) is at least this exact.
+// ViT element-wise ops. Sums are accumulated in double: a row of LayerNorm is at most a few thousand
+// values, and the reference (torch, numpy) is at least this exact. quick_gelu and silu take an AVX2 version
+// (ops_vision_avx2.cpp, polynomial exp) on x86 SIMD paths; the rest is scalar.
+#include <navee/kernels/cpu_features.hpp>
 #include <navee/kernels/ops_vision.hpp>
+
+#include "kernels/ops_vision_isa.hpp"
 
 #include <cmath>
 
@@ -38,11 +42,28 @@ void gelu_tanh(const float* x, int64_t n, float* out) {
   }
 }
 
+#if defined(__x86_64__)
+namespace {
+
+bool x86_simd() {
+  const Isa isa = active_isa();
+  return isa == Isa::Avx2 || isa == Isa::Avx512;
+}
+
+}  // namespace
+#endif
+
 void quick_gelu(const float* x, int64_t n, float* out) {
+#if defined(__x86_64__)
+  if (x86_simd()) return kernels::quick_gelu_avx2(x, n, out);
+#endif
   for (int64_t i = 0; i < n; ++i) out[i] = x[i] / (1.0f + std::exp(-1.702f * x[i]));
 }
 
 void silu(const float* x, int64_t n, float* out) {
+#if defined(__x86_64__)
+  if (x86_simd()) return kernels::silu_avx2(x, n, out);
+#endif
   for (int64_t i = 0; i < n; ++i) out[i] = x[i] / (1.0f + std::exp(-x[i]));
 }
 

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/isa_guard.hpp"
+
 #include <cmath>
 #include <vector>
 
@@ -58,6 +60,29 @@ TEST(OpsVision, QuickGeluAndSilu) {
   }
   EXPECT_NEAR(q[2], 0.8457957, 1e-6);  // sigmoid(1.702)
   EXPECT_NEAR(s[2], 0.7310586, 1e-6);  // sigmoid(1)
+}
+
+TEST(OpsVision, SimdSigmoidActivationsMatchScalar) {
+  // The AVX2 versions (polynomial exp) against the libm loops, from deep negative to saturated inputs,
+  // with a length that leaves a tail.
+  std::vector<float> x(1003);
+  for (size_t i = 0; i < x.size(); ++i) x[i] = -30.0f + 0.06f * static_cast<float>(i);
+  std::vector<float> q_ref(x.size()), s_ref(x.size());
+  {
+    test::IsaGuard scalar(Isa::Scalar);
+    quick_gelu(x.data(), static_cast<int64_t>(x.size()), q_ref.data());
+    silu(x.data(), static_cast<int64_t>(x.size()), s_ref.data());
+  }
+  for (Isa isa : test::simd_isas()) {
+    test::IsaGuard guard(isa);
+    std::vector<float> q(x.size()), s(x.size());
+    quick_gelu(x.data(), static_cast<int64_t>(x.size()), q.data());
+    silu(x.data(), static_cast<int64_t>(x.size()), s.data());
+    for (size_t i = 0; i < x.size(); ++i) {
+      EXPECT_NEAR(q[i], q_ref[i], 1e-6f * std::fabs(q_ref[i]) + 1e-30f) << isa_name(isa) << " x = " << x[i];
+      EXPECT_NEAR(s[i], s_ref[i], 1e-6f * std::fabs(s_ref[i]) + 1e-30f) << isa_name(isa) << " x = " << x[i];
+    }
+  }
 }
 
 TEST(OpsVision, AddBiasToEveryRow) {
