@@ -14,6 +14,7 @@
 #include <navee/kernels/cpu_features.hpp>
 #include <navee/model/clip_model.hpp>
 #include <navee/model/multimodal.hpp>
+#include <navee/model/prompt_template.hpp>
 #include <navee/model/tokenizer.hpp>
 
 #include <fmt/format.h>
@@ -30,7 +31,7 @@ namespace {
 struct BenchExitsArgs {
   std::string model;
   std::string mmproj, image, question = "Is there a pedestrian in front of the car? Answer yes or no.";
-  std::string template_name = "vicuna";
+  std::string template_name;  // empty: the model's own (choose_prompt_template)
   std::vector<int> exits;
   bool every_layer = false;
   int n_prompt = 512;
@@ -58,8 +59,7 @@ void run(const BenchExitsArgs& a) {
   if (a.mmproj.empty() != a.image.empty()) fail("bench-exits: --mmproj and --image go together");
   ImageEmbedding embedding;
   if (!a.mmproj.empty()) {
-    const auto tmpl = prompt_template_from_name(a.template_name);
-    if (!tmpl) fail("--template '{}': expected vicuna, mistral or raw", a.template_name);
+    const PromptTemplate tmpl = choose_prompt_template(a.template_name, model->file());
     const auto clip = ClipVisionModel::load(a.mmproj);
     check_vision_fits_text(*clip, *model);
     const ImageRGB8 image = decode_image_file(a.image);
@@ -68,12 +68,12 @@ void run(const BenchExitsArgs& a) {
     embedding = std::move(vision.embedding);
     o.vision_ms = vision.median_ms;
     o.images = {&embedding};
-    o.chunks = tokenize_prompt(Tokenizer::from_gguf(model->file()), apply_prompt_template(*tmpl, a.question, true));
+    o.chunks = tokenize_prompt(Tokenizer::from_gguf(model->file()), apply_prompt_template(tmpl, a.question, true));
     std::printf("frame   %s: %dx%d, %d tiles, %lld image rows; vision %.1f ms (median of %d)\n", a.image.c_str(),
                 image.width, image.height, embedding.n_tiles, static_cast<long long>(embedding.n_rows), o.vision_ms,
                 a.repeats);
     std::printf("run     %s prompt with the image, then %d decoded; median of %d; %d threads; kernels %s\n\n",
-                a.template_name.c_str(), o.n_decode, o.repeats, o.n_threads, std::string(isa_name(active_isa())).c_str());
+                std::string(prompt_template_name(tmpl)).c_str(), o.n_decode, o.repeats, o.n_threads, std::string(isa_name(active_isa())).c_str());
   } else {
     std::printf("run     prompt %d tokens, then %d decoded; median of %d; %d threads; kernels %s\n\n", o.n_prompt,
                 o.n_decode, o.repeats, o.n_threads, std::string(isa_name(active_isa())).c_str());
@@ -97,7 +97,7 @@ void register_bench_exits(CLI::App& app) {
   cmd->add_option("--mmproj", a->mmproj, "mmproj GGUF: measure a real frame (vision + multimodal prefill)");
   cmd->add_option("--image", a->image, "image for --mmproj (JPEG or PNG)");
   cmd->add_option("--question", a->question, "question asked about the image")->capture_default_str();
-  cmd->add_option("--template", a->template_name, "vicuna | mistral | raw")->capture_default_str();
+  cmd->add_option("--template", a->template_name, "vicuna | mistral | raw | deepseek-vl2 (default: the model's navee.prompt_template, else vicuna)");
   cmd->add_option("--exits", a->exits, "exit layers to measure (default: L/4, L/2, 3L/4, L)")->delimiter(',');
   cmd->add_flag("--every-layer", a->every_layer, "measure every exit 1 .. L");
   cmd->add_option("--prompt", a->n_prompt, "prefill tokens (text only)")->capture_default_str();

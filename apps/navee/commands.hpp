@@ -12,6 +12,7 @@ void register_tokenize(CLI::App& app);
 void register_logits(CLI::App& app);
 void register_generate(CLI::App& app);
 void register_quantize(CLI::App& app);
+void register_convert(CLI::App& app);  // Hugging Face DeepSeek-VL2 -> GGUF (docs/deepseek-vl2.md)
 void register_bench_exits(CLI::App& app);
 void register_bench(CLI::App& app);  // llama-bench's pp/tg timing on any GGUF (docs/bench.md)
 

@@ -41,7 +41,27 @@ constexpr std::string_view kHyperParameterSuffixes[] = {
     "image_size",
     "patch_size",
     "projection_dim",
+    // DeepSeekMoE and MLA (deepseek, deepseek2), as navee convert writes them (docs/deepseek-vl2.md)
+    "leading_dense_block_count",
+    "expert_count",
+    "expert_used_count",
+    "expert_shared_count",
+    "expert_feed_forward_length",
+    "expert_weights_scale",
+    "expert_weights_norm",
+    "expert_gating_func",
+    "attention.q_lora_rank",
+    "attention.kv_lora_rank",
+    "attention.key_length_mla",
+    "attention.value_length_mla",
+    // mmproj files: the projector and DeepSeek-VL2's tiling
+    "projector_type",
+    "deepseek_vl2.candidate_resolutions",
+    "deepseek_vl2.downsample_ratio",
 };
+
+// Tokenizer and prompt keys shown beside the hyper-parameters.
+constexpr std::string_view kModelKeys[] = {"tokenizer.ggml.model", "tokenizer.ggml.pre", "navee.prompt_template"};
 
 struct HyperParameter {
   std::string key;
@@ -115,6 +135,9 @@ void print_text(const gguf::Reader& file) {
     fmt::print("\nhyper-parameters:\n");
     for (const auto& h : hparams) fmt::print("  {:<44} {}\n", h.key, display_value(*h.value));
     if (vocab) fmt::print("  {:<44} {}\n", "vocab size (tokenizer.ggml.tokens)", *vocab);
+    for (const auto key : kModelKeys) {
+      if (const gguf::Value* v = file.find(key)) fmt::print("  {:<44} {}\n", key, display_value(*v));
+    }
   }
 
   const auto& tensors = file.tensors();

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   navee::cli::register_logits(app);
   navee::cli::register_generate(app);
   navee::cli::register_quantize(app);
+  navee::cli::register_convert(app);
   navee::cli::register_embed_image(app);
   navee::cli::register_mm_logits(app);
   navee::cli::register_run(app);

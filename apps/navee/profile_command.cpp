@@ -13,7 +13,9 @@
 #include <navee/ee/profile.hpp>
 #include <navee/ee/profiler.hpp>
 #include <navee/ee/task.hpp>
+#include <navee/gguf/reader.hpp>
 #include <navee/io/manifest.hpp>
+#include <navee/model/prompt_template.hpp>
 
 #include <fmt/format.h>
 
@@ -28,7 +30,7 @@ namespace navee::cli {
 namespace {
 
 struct ProfileArgs {
-  std::string model, mmproj, manifest, out, csv, checkpoint, template_name = "vicuna", shard, latency = "quarters";
+  std::string model, mmproj, manifest, out, csv, checkpoint, template_name, shard, latency = "quarters";
   std::vector<std::string> tasks;
   bool resume = false, strict = false;
   double checkpoint_every = 30;
@@ -88,8 +90,8 @@ void print_summary(const Profile& p, std::FILE* f) {
 }
 
 void run_profile(const ProfileArgs& a) {
-  const auto tmpl = prompt_template_from_name(a.template_name);
-  if (!tmpl) fail("--template '{}': expected vicuna, mistral or raw", a.template_name);
+  // Empty --template: the model's own (navee.prompt_template), read from its header only.
+  const PromptTemplate tmpl = choose_prompt_template(a.template_name, *gguf::Reader::open(a.model));
   std::vector<std::filesystem::path> task_paths(a.tasks.begin(), a.tasks.end());
   std::vector<TaskDefinition> tasks = load_tasks(task_paths);
 
@@ -115,7 +117,7 @@ void run_profile(const ProfileArgs& a) {
   setup.model_path = a.model;
   setup.mmproj_path = a.mmproj;
   setup.tasks = tasks;
-  setup.prompt_template = *tmpl;
+  setup.prompt_template = tmpl;
   setup.n_threads = a.threads;
   Profiler profiler(setup);
 
@@ -136,7 +138,7 @@ void run_profile(const ProfileArgs& a) {
     std::fprintf(stderr, "navee profile: %lld records (%lld in this %s), %zu tasks, %d blocks, %s template\n",
                  static_cast<long long>(manifest.records.size()), static_cast<long long>(in_shard),
                  world ? fmt::format("rank of {}", world->size()).c_str() : fmt::format("shard {}/{}", shard.index, shard.count).c_str(),
-                 tasks.size(), profiler.n_layers(), a.template_name.c_str());
+                 tasks.size(), profiler.n_layers(), std::string(prompt_template_name(tmpl)).c_str());
 
   Profile p;
   std::string failure;
@@ -193,7 +195,7 @@ void register_profile(CLI::App& app) {
   cmd->add_option("--manifest", a->manifest, "dataset manifest (JSONL; navee dataset import makes one)");
   cmd->add_option("--out,-o", a->out, "profile JSON to write");
   cmd->add_option("--csv", a->csv, "also write per-task, per-layer counts as CSV");
-  cmd->add_option("--template", a->template_name, "vicuna | mistral | raw")->capture_default_str();
+  cmd->add_option("--template", a->template_name, "vicuna | mistral | raw | deepseek-vl2 (default: the model's navee.prompt_template, else vicuna)");
   cmd->add_option("--threads,-t", a->threads, "worker threads")->capture_default_str();
   cmd->add_option("--shard", a->shard, "I/N: profile records with index % N == I (merge with `profile merge`)");
   cmd->add_option("--checkpoint", a->checkpoint, "partial profile for --resume (default: OUT.checkpoint)");

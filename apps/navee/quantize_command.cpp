@@ -18,6 +18,7 @@
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "quantize_file.hpp"
 
 #include <navee/core/dtype.hpp>
 #include <navee/core/error.hpp>
@@ -218,6 +219,23 @@ void run_quantize(const QuantizeOptions& options) {
 }
 
 }  // namespace
+
+void quantize_gguf_file(const std::string& input, const std::string& output, const std::string& type, int threads) {
+  QuantizeOptions o;
+  o.input = input;
+  o.output = output;
+  o.type = type;
+  o.threads = threads;
+  run_quantize(o);
+}
+
+bool is_quantize_type(const std::string& type) {
+  const std::string lower = lowercase(type);
+  for (const Target& t : kTargets) {
+    if (t.name == lower) return true;
+  }
+  return false;
+}
 
 void register_quantize(CLI::App& app) {
   auto options = std::make_shared<QuantizeOptions>();

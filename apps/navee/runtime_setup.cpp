@@ -46,15 +46,15 @@ void add_runtime_options(CLI::App& cmd, RuntimeArgs& a) {
   a.fallbacks_option = cmd.add_option("--fallbacks", a.fallbacks, "safety fallbacks YAML")->capture_default_str();
   cmd.add_option("--tasks", a.tasks, "task definitions: YAML file or folder")->capture_default_str();
   cmd.add_option("--threads,-t", a.threads, "worker threads (0: all cores)");
-  cmd.add_option("--template", a.template_name, "vicuna | mistral | raw")->capture_default_str();
+  cmd.add_option("--template", a.template_name, "vicuna | mistral | raw | deepseek-vl2 (default: the model's navee.prompt_template, else vicuna)");
   cmd.add_option("--numerics", a.numerics, kNumericsHelp);
   cmd.add_flag("--no-preswitch", a.no_preswitch, "do not page in the next context's blocks ahead of time");
 }
 
 RuntimeSetup build_runtime(const RuntimeArgs& a, const nav::LaneletMap& map, const char* command) {
   const Numerics numerics = parse_numerics(a.numerics);
-  const auto template_kind = prompt_template_from_name(a.template_name);
-  if (!template_kind) fail("--template '{}': expected vicuna, mistral or raw", a.template_name);
+  if (!a.template_name.empty() && !prompt_template_from_name(a.template_name))
+    fail("--template '{}': expected {}", a.template_name, kPromptTemplateNames);  // before loading anything
   RuntimeSetup s;
   s.rules = a.rules.empty() ? nav::default_scene_context_rules() : nav::load_scene_context_rules(a.rules);
   s.fallbacks = fallback_config(a, command);
@@ -73,7 +73,7 @@ RuntimeSetup build_runtime(const RuntimeArgs& a, const nav::LaneletMap& map, con
                                conservative(s.fallbacks.stale_route, identity));
 
   runtime::MultiTaskOptions mo;
-  mo.prompt_template = *template_kind;
+  mo.prompt_template = choose_prompt_template(a.template_name, s.model->file());
   mo.n_threads = a.threads;
   mo.numerics = numerics;
   mo.confidence_tau = s.fallbacks.confidence_tau;

@@ -20,7 +20,7 @@ namespace navee::cli {
 struct RuntimeArgs {
   std::string exit_table, model, mmproj;
   std::string rules, fallbacks = "config/fallbacks.yaml", tasks = "config/tasks";
-  std::string template_name = "vicuna", numerics = "exact";
+  std::string template_name, numerics = "exact";  // template: empty = the model's own
   int threads = 0;
   bool no_preswitch = false;
   CLI::Option* fallbacks_option = nullptr;  // set by add_runtime_options: was --fallbacks given?

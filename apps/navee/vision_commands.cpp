@@ -111,14 +111,14 @@ void run_mm_logits(const VisionArgs& a, const TextArgs& t, const std::string& pr
 struct RunArgs {
   std::string prompt;  // default: the task's question, else "Describe the image."
   std::string task, tasks = "config/tasks", exit_table;
-  std::string template_name = "vicuna";
+  std::string template_name;  // empty: the model's own (choose_prompt_template)
   int n_predict = 64;
 };
 
 void run_run(const VisionArgs& a, const TextArgs& text, const RunArgs& r) {
   parse_numerics(text.numerics);  // refuse a bad value before loading anything
-  const auto template_kind = prompt_template_from_name(r.template_name);
-  if (!template_kind) fail("--template '{}': expected vicuna, mistral or raw", r.template_name);
+  if (!r.template_name.empty() && !prompt_template_from_name(r.template_name))
+    fail("--template '{}': expected {}", r.template_name, kPromptTemplateNames);  // before loading anything
   if (r.n_predict < 0) fail("-n {} must be >= 0", r.n_predict);
   auto model = LlamaModel::load(text.model);
   const auto clip = ClipVisionModel::load(a.mmproj);
@@ -132,7 +132,7 @@ void run_run(const VisionArgs& a, const TextArgs& text, const RunArgs& r) {
   double decode_image_ms = 0;
   const ImageEmbedding e = embed(a, *clip, pool, decode_image_ms);
 
-  const auto chunks = tokenize_prompt(tokenizer, apply_prompt_template(*template_kind, prompt, true));
+  const auto chunks = tokenize_prompt(tokenizer, apply_prompt_template(choose_prompt_template(r.template_name, model->file()), prompt, true));
   std::vector<const ImageEmbedding*> images;
   for (const auto& c : chunks)
     if (c.kind == PromptChunk::Kind::Image) images.push_back(&e);
@@ -209,7 +209,7 @@ void register_run(CLI::App& app) {
   cmd->add_option("--task", r->task, "a driving task (config/tasks): its question, its labels' probabilities");
   cmd->add_option("--tasks", r->tasks, "task definitions: YAML file or folder")->capture_default_str();
   cmd->add_option("--exit-table", r->exit_table, "exit table from `navee select`: run --task at its exit layer");
-  cmd->add_option("--template", r->template_name, "vicuna | mistral | raw")->capture_default_str();
+  cmd->add_option("--template", r->template_name, "vicuna | mistral | raw | deepseek-vl2 (default: the model's navee.prompt_template, else vicuna)");
   cmd->add_option("--exit-layer", t->exit_layer, "run only the first K blocks");
   cmd->add_option("--numerics", t->numerics, kNumericsHelp);
   cmd->add_option("-n,--n-predict", r->n_predict, "most tokens to generate")->capture_default_str();
