@@ -1,7 +1,9 @@
 // Matrix-product kernels on the TinyLlama-1.1B shapes (attention 2048x2048, FFN 5632x2048 / 2048x5632,
 // head 32000x2048) for decode (1 token) and prefill (64 tokens), 2 threads by default (NAVEE_BENCH_THREADS).
 // Counters: GFLOP/s (2 * rows * cols * tokens per product) and, for decode, the weight bytes streamed
-// per second (decode is memory-bound). NAVEE_ISA=scalar|avx2|avx512|neon picks the path. With
+// per second (decode is memory-bound). NAVEE_ISA=scalar|avx2|avx512|neon picks the path;
+// NAVEE_GEMM=off|avx2|avx512bw|vnni caps the interleaved prefill GEMM (src/kernels/gemm_q8.hpp; off: the
+// vec_dot tile kernels, i.e. the path before it, for side-by-side runs). With
 // NAVEE_BENCH_THREADS=1 the rates are per CPU second of the calling thread.
 
 #include <navee/core/dtype.hpp>
@@ -39,7 +41,7 @@ std::vector<std::byte> random_weights(DType type, int64_t rows, int64_t cols) {
   for (auto& b : data) b = static_cast<std::byte>(rng() & 0xFF);
   std::vector<size_t> halves;
   switch (type) {
-    case DType::Q8_0: halves = {0}; break;
+    case DType::Q8_0: case DType::Q4_0: halves = {0}; break;
     case DType::Q4_K: halves = {0, 2}; break;
     case DType::Q6_K: halves = {208}; break;
     default: break;
@@ -90,6 +92,7 @@ void shapes(benchmark::internal::Benchmark* b) {
 BENCHMARK_CAPTURE(BM_matmul, q4_K, DType::Q4_K)->Apply(shapes);
 BENCHMARK_CAPTURE(BM_matmul, q6_K, DType::Q6_K)->Apply(shapes);
 BENCHMARK_CAPTURE(BM_matmul, q8_0, DType::Q8_0)->Apply(shapes);
+BENCHMARK_CAPTURE(BM_matmul, q4_0, DType::Q4_0)->Apply(shapes);
 BENCHMARK_CAPTURE(BM_matmul, f16, DType::F16)->Apply(shapes);
 
 }  // namespace
