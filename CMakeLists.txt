@@ -22,6 +22,10 @@ option(NAVEE_BUILD_BENCH "Build the benchmarks" ON)
 option(NAVEE_KERNELS_ONLY "Build only core + kernels (+ their tests)" OFF)
 # The trainer of the embedded model (trainer/, issue 11): needs Debian's libtorch-dev (scripts/setup --trainer).
 option(NAVEE_TRAINER "Build navee-train (libtorch)" OFF)
+if(NAVEE_TRAINER)
+  # Here, not in trainer/: libtorch's imported targets must be visible to tests/ too (tests/trainer).
+  find_package(Torch REQUIRED)
+endif()
 
 include(cmake/NaveeWarnings.cmake)
 include(cmake/NaveeIsa.cmake)

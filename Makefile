@@ -15,8 +15,12 @@ build:
 	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DNAVEE_WERROR=ON $(CMAKE_FLAGS) >/dev/null
 	cmake --build $(BUILD) -j $(JOBS)
 
-# The main job: see README.md ("What the demo shows").
-demo: build
+# The main job: see README.md ("What the demo shows"). It builds only what the demo runs (the navee command
+# and the demo's generators: target navee_demo_programs), so that a fresh machine starts the demo minutes
+# sooner than `make build` (every test and benchmark) would let it.
+demo:
+	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DNAVEE_WERROR=ON $(CMAKE_FLAGS) >/dev/null
+	cmake --build $(BUILD) -j $(JOBS) --target navee_demo_programs
 	scripts/demo $(BUILD)
 
 test: test-unit test-sanitize test-arm64

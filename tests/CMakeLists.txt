@@ -84,6 +84,13 @@ if(NOT NAVEE_KERNELS_ONLY)
   if(TARGET navee_demo_scene)
     navee_test_area(demo LIBS navee_demo_scene UNITY)
   endif()
+  # The README's first command in a quick form: every section of scripts/demo end to end on the embedded
+  # model, into its own folder (a user's build/demo is left alone).
+  if(TARGET navee_demo_programs)
+    add_test(NAME demo_quick COMMAND env NAVEE_DEMO_QUICK=1 NAVEE_DEMO_OUT=${PROJECT_BINARY_DIR}/demo-quick
+                                     ${PROJECT_SOURCE_DIR}/scripts/demo ${PROJECT_BINARY_DIR})
+    set_tests_properties(demo_quick PROPERTIES LABELS demo TIMEOUT 900)
+  endif()
   # libtorch against navee on the embedded model (trainer/, only with -DNAVEE_TRAINER=ON).
   if(TARGET navee_trainer)
     navee_test_area(trainer LIBS navee_trainer)

@@ -1,6 +1,5 @@
 # navee-train (issue 11): trains the embedded driving VLM with libtorch and exports its GGUF files. Off by
 # default (-DNAVEE_TRAINER=ON); Debian's libtorch-dev and an optimised BLAS come from `scripts/setup --trainer`.
-find_package(Torch REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_library(navee_trainer STATIC tiny_vlm.cpp training_data.cpp export_gguf.cpp)

@@ -53,6 +53,7 @@ struct Args {
   int warmup = 60;
   std::string type = "f16";
   bool resume = false;
+  std::vector<std::string> init_from;  // text GGUF, mmproj GGUF
   int log_every = 10;
   int checkpoint_every = 200;
 };
@@ -128,6 +129,9 @@ int main(int argc, char** argv) {
   app.add_option("--warmup", a.warmup, "warm-up steps");
   app.add_option("--type", a.type, "exported weight type: f16, q8_0 or f32");
   app.add_flag("--resume", a.resume, "continue from OUT/checkpoint.pt");
+  app.add_option("--init-from", a.init_from,
+                 "start from the weights of a text GGUF + mmproj GGUF pair this trainer wrote (e.g. the shipped model)")
+      ->expected(2);
   app.add_option("--log-every", a.log_every, "steps between log lines");
   app.add_option("--checkpoint-every", a.checkpoint_every, "steps between checkpoints");
   CLI11_PARSE(app, argc, argv);
@@ -151,7 +155,16 @@ int main(int argc, char** argv) {
 
     TinyVlmShape shape;
     shape.n_vocab = tokenizer.n_vocab();
+    if (!a.init_from.empty()) shape = shape_of_gguf(a.init_from[0], a.init_from[1]);
+    if (shape.n_vocab != tokenizer.n_vocab())
+      fail("--init-from {}: vocabulary of {} pieces, the demo vocabulary has {}", a.init_from[0], shape.n_vocab,
+           tokenizer.n_vocab());
     TinyVlm model(shape);
+    if (!a.init_from.empty()) {
+      if (a.resume) fail("--init-from and --resume both set the weights: give one");
+      load_gguf_weights(model, a.init_from[0], a.init_from[1]);
+      std::cerr << fmt::format("initialised from {} + {}\n", a.init_from[0], a.init_from[1]);
+    }
     torch::optim::AdamW opt(model->parameters(), torch::optim::AdamWOptions(a.lr).weight_decay(0.05).betas({0.9, 0.98}));
     int step = 0;
     uint64_t first_frame = 0;
@@ -171,13 +184,13 @@ int main(int argc, char** argv) {
       std::cerr << fmt::format("resumed at step {} (frame {})\n", step, first_frame);
     }
     ExampleStream stream(prompts, a.seed, static_cast<int>(shape.image_size), ImageNormalization{}, first_frame);
-    auto save = [&] {
+    auto save = [&](int completed_steps) {
       torch::serialize::OutputArchive out;
       model->save(out);
       torch::serialize::OutputArchive oout;
       opt.save(oout);
       out.write("optimizer", oout);
-      out.write("meta", torch::tensor({static_cast<int64_t>(step),
+      out.write("meta", torch::tensor({static_cast<int64_t>(completed_steps),
                                        static_cast<int64_t>(first_frame + stream.frames_rendered())}));
       const fs::path tmp = ckpt.string() + ".tmp";
       out.save_to(tmp.string());
@@ -227,9 +240,9 @@ int main(int argc, char** argv) {
         std::fill(correct.begin(), correct.end(), 0);
         std::fill(seen.begin(), seen.end(), 0);
       }
-      if ((step + 1) % a.checkpoint_every == 0) save();
+      if ((step + 1) % a.checkpoint_every == 0) save(step + 1);
     }
-    save();
+    save(step);
     const double train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
     const std::string report = evaluate(model, prompts, a, static_cast<int>(shape.image_size));

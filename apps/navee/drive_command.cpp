@@ -29,7 +29,7 @@ namespace {
 struct DriveArgs {
   MapOptions map;
   RuntimeArgs runtime;
-  std::string route, trajectory, frames, out;
+  std::string route, trajectory, frames, truth, out;
   std::string bag, camera_topic, autoware_msgs = "1.12.0";
   bool compressed = false;
   bool realtime = false, no_baseline = false;
@@ -89,6 +89,13 @@ void run_drive(const DriveArgs& a) {
     Progress progress("full-depth baseline", static_cast<int64_t>(input.frames.size()), "frames");
     runtime::measure_full_depth(rt, input, out.frames, &progress);
   }
+  if (!a.truth.empty()) {
+    const auto truth = runtime::load_drive_truth(a.truth, input.frames);
+    for (auto& f : out.frames)
+      if (const auto it = truth.find(f.index); it != truth.end()) f.truth_labels = it->second;
+    std::fprintf(stderr, "navee drive: ground truth for %zu of %zu frames from %s\n", truth.size(), out.frames.size(),
+                 a.truth.c_str());
+  }
 
   DriveOutputInput d;
   d.dir = a.out;
@@ -127,6 +134,10 @@ void register_drive(CLI::App& app) {
   cmd->add_option("--camera-topic", a->camera_topic, "camera topic in the bag (default /sensing/camera/traffic_light/image_raw)");
   cmd->add_flag("--compressed", a->compressed, "the camera is sensor_msgs/CompressedImage on <camera-topic>/compressed");
   cmd->add_option("--autoware-msgs", a->autoware_msgs, "autoware_msgs release the bag was recorded with")->capture_default_str();
+  cmd->add_option("--truth", a->truth,
+                  "ground truth per frame (JSON Lines: image, labels {task or task#roi: label}; navee-demo-drive "
+                  "writes it): the summary adds accuracy at the exits and at full depth")
+      ->check(CLI::ExistingFile);
   add_runtime_options(*cmd, a->runtime);
   cmd->add_option("--out,-o", a->out, "output directory: frames.jsonl, report.html")->required();
   cmd->add_flag("--realtime", a->realtime, "pace inputs by their timestamps; frames queue, drop and run late as live");

@@ -19,6 +19,7 @@ struct Tally {
   double sum_total = 0.0, sum_full = 0.0;  // frames that have both
   bool any_full = false;
   int64_t answers = 0, agreed = 0;
+  int64_t truth_answers = 0, truth_correct = 0, truth_full_answers = 0, truth_full_correct = 0;
   std::map<std::string, std::map<int, int64_t>> exit_counts;  // task -> exit layer -> results
 };
 
@@ -47,6 +48,14 @@ void add_frame(Tally& t, const FrameResult& f) {
       ++t.answers;
       if (it->second == r.label) ++t.agreed;
     }
+    if (const auto truth = f.truth_labels.find(key); ran && truth != f.truth_labels.end()) {
+      ++t.truth_answers;
+      if (truth->second == r.label) ++t.truth_correct;
+      if (const auto full = f.full_depth_labels.find(key); full != f.full_depth_labels.end()) {
+        ++t.truth_full_answers;
+        if (truth->second == full->second) ++t.truth_full_correct;
+      }
+    }
     if (ran) ++t.exit_counts[r.task][r.exit_layer];
     std::string_view rest = r.fallback;
     while (!rest.empty()) {
@@ -70,6 +79,10 @@ ContextSummary finish(Tally t) {
   }
   if (t.any_full && t.sum_full > 0.0) s.saving = 1.0 - t.sum_total / t.sum_full;
   if (t.answers > 0) s.agreement = static_cast<double>(t.agreed) / static_cast<double>(t.answers);
+  s.truth_answers = t.truth_answers;
+  if (t.truth_answers > 0) s.accuracy = static_cast<double>(t.truth_correct) / static_cast<double>(t.truth_answers);
+  if (t.truth_full_answers > 0)
+    s.full_depth_accuracy = static_cast<double>(t.truth_full_correct) / static_cast<double>(t.truth_full_answers);
   for (const auto& [task, counts] : t.exit_counts) {
     // Most frequent; a tie goes to the shallower exit (the map is ordered, so the first maximum).
     const auto best = std::max_element(counts.begin(), counts.end(),
@@ -171,6 +184,19 @@ std::string drive_summary_text(const DriveSummary& s) {
       by_context += fmt::format("{}{} {:.1f}%", by_context.empty() ? "" : ", ", context_name(c.context), 100.0 * *c.agreement);
     }
     out += fmt::format("agreement with full depth: {:.1f}% of answers ({})\n", 100.0 * *s.overall.agreement, by_context);
+  }
+  if (s.overall.accuracy) {
+    std::string by_context;
+    for (const ContextSummary& c : s.contexts) {
+      if (!c.accuracy) continue;
+      by_context += fmt::format("{}{} {:.1f}%", by_context.empty() ? "" : ", ", context_name(c.context), 100.0 * *c.accuracy);
+      if (c.full_depth_accuracy) by_context += fmt::format(" (full {:.1f}%)", 100.0 * *c.full_depth_accuracy);
+    }
+    out += fmt::format("accuracy against ground truth: {:.1f}% of {} answers at the exits, {} at full depth ({})\n",
+                       100.0 * *s.overall.accuracy, s.overall.truth_answers,
+                       s.overall.full_depth_accuracy ? fmt::format("{:.1f}%", 100.0 * *s.overall.full_depth_accuracy)
+                                                     : std::string("not measured"),
+                       by_context);
   }
   return out;
 }

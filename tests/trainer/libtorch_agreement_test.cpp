@@ -22,6 +22,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 namespace navee {
@@ -53,6 +54,8 @@ Agreement compare(const std::vector<float>& ours, const torch::Tensor& theirs) {
 }
 
 void expect_within_f32_tolerance(const Agreement& a, const std::string& what) {
+  std::printf("%s: max abs %.3g, cosine %.9f, argmax %s\n", what.c_str(), a.max_abs, a.cosine,
+              a.argmax_equal ? "equal" : "DIFFERENT");
   EXPECT_LE(a.max_abs, 0.02) << what;
   EXPECT_GE(a.cosine, 0.99999) << what;
   EXPECT_TRUE(a.argmax_equal) << what;

@@ -11,6 +11,7 @@
 #include <navee/runtime/frame_result.hpp>
 
 #include <filesystem>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -22,6 +23,16 @@ namespace navee::runtime {
 std::vector<CameraFrame> parse_frames_csv(std::string_view text, const std::string& source_name,
                                           const std::filesystem::path& base_dir);
 std::vector<CameraFrame> load_frames_csv(const std::filesystem::path& file);
+
+// Ground truth for a drive's frames (navee drive --truth; navee-demo-drive writes it): JSON Lines, one
+// object per frame with "image" (the path as frames.csv gives it, relative to this file's folder or
+// absolute) and "labels" {key: label}, keys as FrameResult::full_depth_labels ("pedestrian" for a task's
+// first ROI of the frame, "pedestrian#1" for its second, ...), and optionally "rois" [{task, label}, ...]
+// in the CSV's ROI order, which give the per-ROI keys (and override "labels"). Other keys are ignored.
+// Returns the labels
+// per frame index (CameraFrame::index) of the frames that have a line. Errors name the file and line.
+std::map<int64_t, std::map<std::string, std::string>> load_drive_truth(const std::filesystem::path& file,
+                                                                      std::span<const CameraFrame> frames);
 
 // One frame as a single-line JSON object (no trailing newline). Keys: t, index, image, camera, context,
 // next_context, next_distance_m, pose_age_s, arc_position_m, x, y, tasks [{task, planned_exit,

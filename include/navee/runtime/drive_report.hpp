@@ -31,6 +31,10 @@ struct ContextSummary {
   // results are matched to FrameResult::full_depth_labels by key: the task id for the first result of a
   // task in the frame, "task#1", "task#2", ... for its later ones (one per ROI, in the order of `tasks`).
   std::optional<double> agreement;
+  // Against ground truth (FrameResult::truth_labels), over the answers that have one: the early answers'
+  // accuracy, and the full-depth answers' on the same keys (when the baseline ran): accuracy kept.
+  int64_t truth_answers = 0;
+  std::optional<double> accuracy, full_depth_accuracy;
 };
 
 struct DriveSummary {

@@ -108,6 +108,9 @@ struct FrameResult {
   // Full-depth reference on the same frame (navee drive's baseline pass), when measured.
   std::optional<double> full_depth_total_ms;
   std::map<std::string, std::string> full_depth_labels;  // task (or task#roi index) -> label at L
+  // Ground truth, when the drive's frames come with it (navee drive --truth; generated drives): the same
+  // keys as full_depth_labels.
+  std::map<std::string, std::string> truth_labels;
 };
 
 }  // namespace navee::runtime
