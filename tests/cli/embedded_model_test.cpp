@@ -1,0 +1,98 @@
+// The embedded driving VLM (data/models/, docs/model.md) on a fresh held-out set of generated scenes, run
+// through navee exactly as `make demo` runs it: its full-depth accuracy per task stays above the floors
+// measured when it was committed (a regression in the engine, the preprocessing or the files shows here),
+// and its layer-wise profile gives task-dependent exits (what Nav-EE is about).
+
+#include "support/run_command.hpp"
+#include "support/source_tree.hpp"
+#include "support/temp_dir.hpp"
+
+#include <navee/ee/profiler.hpp>
+#include <navee/ee/selection.hpp>
+#include <navee/ee/task.hpp>
+#include <navee/io/manifest.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <set>
+
+namespace navee {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kModel = test::source_dir() / "data/models/navee-drive-vlm.gguf";
+const fs::path kMmproj = test::source_dir() / "data/models/navee-drive-vlm-mmproj.gguf";
+
+// Full-depth accuracy floors per task on this (deterministic) set: what the committed model scored on it
+// when it was committed (light 39/44, pedestrian 16/24, cyclist 19/20, vehicle 23/36, animal 27/36), less
+// about two records' worth, so that a rounding change flipping a near-tie does not fail it while a broken
+// engine, crop or preprocessing (chance level: 25% / 50%) does. The frame-level tasks waymo_person and
+// waymo_vehicle are at chance for this model (docs/model.md: not learnt yet at a 112x112 tile): they get
+// no floor until a better-trained model is committed.
+const std::map<std::string, double> kFloors = {
+    {"traffic_light_state", 0.80}, {"pedestrian", 0.58}, {"cyclist", 0.85}, {"vehicle", 0.55}, {"animal", 0.66},
+};
+
+class EmbeddedModel : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new test::TempDir();
+    // A seed the trainer never saw (it trains on seed 1 and evaluates on 1000003).
+    const auto gen = test::run_program(fs::path(NAVEE_BINARY_DIR) / "bin" / "navee-demo-scenes",
+                                       {"--out", dir_->path().string(), "--frames", "24", "--seed", "424242"});
+    ASSERT_EQ(gen.exit_code, 0) << gen.out;
+    ProfilerSetup setup;
+    setup.model_path = kModel;
+    setup.mmproj_path = kMmproj;
+    setup.tasks = load_tasks(test::source_dir() / "config/tasks");
+    setup.n_threads = 2;
+    Profiler profiler(setup);
+    const Manifest manifest = load_manifest(dir_->path() / "manifest.jsonl");
+    profile_ = new Profile(profiler.run(manifest, {}));
+  }
+  static void TearDownTestSuite() {
+    delete profile_;
+    delete dir_;
+  }
+  static test::TempDir* dir_;
+  static Profile* profile_;
+};
+test::TempDir* EmbeddedModel::dir_ = nullptr;
+Profile* EmbeddedModel::profile_ = nullptr;
+
+TEST_F(EmbeddedModel, FullDepthAccuracyPerTaskAboveItsFloor) {
+  ASSERT_NE(profile_, nullptr);
+  std::map<std::string, std::pair<int, int>> tally;  // task -> correct, total
+  for (const SampleResult& s : profile_->samples) {
+    auto& [correct, total] = tally[s.task];
+    correct += s.predicted.back() == s.label;
+    ++total;
+  }
+  for (const char* task : {"waymo_person", "waymo_vehicle"})
+    EXPECT_TRUE(tally.count(task)) << "no records of " << task << " in the generated set";
+  for (const auto& [task, floor] : kFloors) {
+    ASSERT_TRUE(tally.count(task)) << "no records of " << task << " in the generated set";
+    const auto [correct, total] = tally[task];
+    EXPECT_GE(static_cast<double>(correct) / total, floor) << task << ": " << correct << "/" << total;
+  }
+}
+
+TEST_F(EmbeddedModel, ProfileGivesTaskDependentExits) {
+  ASSERT_NE(profile_, nullptr);
+  std::set<int> exits;
+  std::string seen;
+  for (const ProfileTask& t : profile_->tasks) {
+    SelectionOptions o;
+    o.policy = SelectionPolicy::Paper;
+    const SelectionResult r = select_exit(*profile_, t.id, o);
+    exits.insert(r.exit_layer);
+    seen += t.id + "@" + std::to_string(r.exit_layer) + " ";
+  }
+  EXPECT_GE(exits.size(), 2u) << "every task exits at the same layer: " << seen;
+}
+
+}  // namespace
+}  // namespace navee
