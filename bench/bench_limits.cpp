@@ -116,7 +116,13 @@ __attribute__((target("avx512f"))) float fma_avx512(int64_t iters) {
     for (int k = 0; k < 12; ++k) acc[k] = _mm512_fmadd_ps(acc[k], a, b);
   __m512 s = acc[0];
   for (int k = 1; k < 12; ++k) s = _mm512_add_ps(s, acc[k]);
-  return _mm512_reduce_add_ps(s);
+  // Stored and summed by hand: GCC 12 flags its own _mm512_reduce_* helpers as reading uninitialized
+  // values when they are inlined into a target("avx512f") function (-Werror=uninitialized).
+  alignas(64) float lanes[16];
+  _mm512_store_ps(lanes, s);
+  float sum = 0.0f;
+  for (float v : lanes) sum += v;
+  return sum;
 }
 
 // AVX2 int8: maddubs (u8 x s8 -> pairs summed to s16), madd with ones (-> s32), add: 32 products.
@@ -154,7 +160,11 @@ __attribute__((target("avx512f,avx512bw"))) int dot_avx512bw(int64_t iters) {
   }
   __m512i t = acc[0];
   for (int k = 1; k < 6; ++k) t = _mm512_add_epi32(t, acc[k]);
-  return _mm512_reduce_add_epi32(t);
+  alignas(64) int32_t lanes[16];  // not _mm512_reduce_add_epi32: see fma_avx512
+  _mm512_store_si512(lanes, t);
+  int sum = 0;
+  for (int32_t v : lanes) sum += v;
+  return sum;
 }
 
 // AVX-512 VNNI: one vpdpbusd = 64 u8 x s8 products accumulated into 16 s32 lanes.
@@ -166,7 +176,11 @@ __attribute__((target("avx512f,avx512vnni"))) int dot_vnni512(int64_t iters) {
     for (int k = 0; k < 10; ++k) acc[k] = _mm512_dpbusd_epi32(acc[k], u, s);
   __m512i t = acc[0];
   for (int k = 1; k < 10; ++k) t = _mm512_add_epi32(t, acc[k]);
-  return _mm512_reduce_add_epi32(t);
+  alignas(64) int32_t lanes[16];  // not _mm512_reduce_add_epi32: see fma_avx512
+  _mm512_store_si512(lanes, t);
+  int sum = 0;
+  for (int32_t v : lanes) sum += v;
+  return sum;
 }
 #endif
 
