@@ -62,14 +62,16 @@ inline std::string lamps_show(const ImageRGB8& image, const BoundingBox& b, cons
     const bool lit = label == kOrder[k];
     const std::string what = std::string("lamp ") + kOrder[k] + " (" + std::to_string(static_cast<int>(c[0])) + "," +
                              std::to_string(static_cast<int>(c[1])) + "," + std::to_string(static_cast<int>(c[2])) + ")";
-    if (!lit) {
-      if (brightest_channel(c) >= 110) return what + " should be dark under " + label;
-      continue;
-    }
-    if (brightest_channel(c) <= 180) return what + " should be lit";
     const bool colour_fits = k == 0   ? c[0] > 2 * c[1]
                              : k == 1 ? c[0] > 1.5 * c[2] && c[1] > 1.5 * c[2]
                                       : c[1] > 1.5 * c[0];
+    if (!lit) {
+      // Dark means not showing its own colour: the lit neighbour's glow may tint an unlit lamp's ring
+      // (a near light in the drive: (117,53,47) red on the green lamp under red), which is not a wrong label.
+      if (brightest_channel(c) >= 110 && colour_fits) return what + " should be dark under " + label;
+      continue;
+    }
+    if (brightest_channel(c) <= 180) return what + " should be lit";
     if (!colour_fits) return what + " is not " + label;
   }
   return "";

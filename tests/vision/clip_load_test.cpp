@@ -82,7 +82,7 @@ TEST(ClipErrors, UnknownProjectorTypeListsTheSupportedOnes) {
   const auto msg = load_edited(e);
   ASSERT_TRUE(msg.has_value());
   EXPECT_NE(msg->find("clip.projector_type 'resampler'"), std::string::npos) << *msg;
-  EXPECT_NE(msg->find("'mlp' and 'mlp_norm'"), std::string::npos) << *msg;
+  EXPECT_NE(msg->find("'mlp', 'mlp_norm' and 'deepseek-vl2'"), std::string::npos) << *msg;
 }
 
 TEST(ClipErrors, MissingRequiredKeyIsNamed) {
