@@ -55,7 +55,8 @@ TEST(Safetensors, AcceptsHeaderPaddingAndAnyTensorOrder) {
   // the data buffer to 8 bytes that way).
   const std::string header =
       R"({"z":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},"a":{"dtype":"F32","shape":[1],"data_offsets":[4,8]}}   )";
-  const auto f = SafetensorsFile::from_bytes(st_image(header, test::f32_bytes({1, 2})), "t.safetensors");
+  const auto bytes = st_image(header, test::f32_bytes({1, 2}));  // from_bytes reads them in place: keep them
+  const auto f = SafetensorsFile::from_bytes(bytes, "t.safetensors");
   EXPECT_EQ(f->find("z")->to_f32()[0], 1.0f);
   EXPECT_EQ(f->find("a")->to_f32()[0], 2.0f);
 }
