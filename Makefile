@@ -32,9 +32,13 @@ test-unit: build
 # One clang build serves two checks: the parser and kernel tests under AddressSanitizer +
 # UndefinedBehaviorSanitizer, and a short libFuzzer run of every fuzz target (same instrumentation).
 SANITIZE_TARGETS := navee_tests_parser_kernels navee_fuzz_all
+# Line tables are all a sanitizer report needs for file:line stacks; full debug info (-g) made the clang
+# build about a fifth slower for nothing the tests or fuzzers print.
+SANITIZE_CXX_FLAGS := -O2 -gline-tables-only -DNDEBUG
 SANITIZE_AREAS := ^(core|kernels|gguf|quant|nav|io|ros|hf)$$
 test-sanitize:
 	CC=clang CXX=clang++ cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNAVEE_WERROR=ON \
+	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$(SANITIZE_CXX_FLAGS)" \
 	  -DNAVEE_FUZZ=ON -DNAVEE_BUILD_APPS=OFF -DNAVEE_BUILD_BENCH=OFF >/dev/null
 	cmake --build build-sanitize -j $(JOBS) --target $(SANITIZE_TARGETS)
 	cd build-sanitize && NAVEE_SHARED_DIR=$(SHARED) ctest --output-on-failure -j $(JOBS) -L "$(SANITIZE_AREAS)" --timeout 1800

@@ -2,6 +2,9 @@
 # runtime/ee/nav -> model -> kernels/gguf -> core. Sources are globbed per folder so that a new file
 # lands in its module by being placed there (CONFIGURE_DEPENDS re-globs on every build).
 
+option(NAVEE_UNITY_LIBS "Compile each library's files in batches (faster builds)" ON)
+set(NAVEE_UNITY_LIBS_BATCH_SIZE 8 CACHE STRING "Library files per unity batch (0: one batch per module)")
+
 function(navee_module name dir)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
   navee_isa_sources(srcs ${srcs})
@@ -14,6 +17,13 @@ function(navee_module name dir)
   add_library(${name} STATIC ${srcs})
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
   navee_warnings(${name})
+  # A module's files compile in batches (one translation unit per batch): the standard library, fmt, JSON
+  # and YAML headers are parsed once per batch instead of once per file, most of a build's time (and of
+  # CI's). File-local names must therefore not clash across a module's files. Files with their own
+  # COMPILE_OPTIONS (the per-ISA kernels, the llama.cpp-numerics files) still compile on their own.
+  if(NAVEE_UNITY_LIBS)
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${NAVEE_UNITY_LIBS_BATCH_SIZE})
+  endif()
 endfunction()
 
 navee_module(navee_core core)

@@ -6,6 +6,7 @@
 #include "session_util.hpp"
 #include "task_exit.hpp"
 
+#include <navee/core/stopwatch.hpp>
 #include <navee/core/error.hpp>
 #include <navee/gguf/reader.hpp>
 #include <navee/io/image_decode.hpp>
@@ -26,7 +27,6 @@ namespace navee::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 struct VisionArgs {
   std::string mmproj, image;

@@ -16,8 +16,6 @@ using namespace navee::blocks;
 
 namespace {
 
-constexpr float kGroupMaxEps = 1e-15f;
-
 // Packs four 2-bit planes of 32 elements each (elements l, l+32, l+64, l+96) into 32 bytes.
 void pack_2bit_planes(const uint8_t* L, uint8_t* qs) {
   for (int j = 0; j < QK_K; j += 128) {

@@ -12,9 +12,6 @@ namespace navee::quant {
 
 namespace {
 
-// ggml's threshold below which a group counts as all zero.
-constexpr float kGroupMaxEps = 1e-15f;
-
 int clamp_level(int l, int lo, int hi) { return std::max(lo, std::min(hi, l)); }
 
 float qx_weight(const float* qw, int rmse_type, float x, int i) {

@@ -7,6 +7,9 @@
 
 namespace navee::quant {
 
+// ggml's threshold below which a group of values counts as all zero (its GROUP_MAX_EPS).
+inline constexpr float kGroupMaxEps = 1e-15f;
+
 // Symmetric levels -nmax..nmax-1 stored as L = level + nmax. rmse_type 1 weighs by x^2 (when qw is null).
 // Returns the scale.
 float make_qx_quants(int n, int nmax, const float* x, int8_t* L, int rmse_type, const float* qw);

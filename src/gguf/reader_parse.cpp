@@ -3,6 +3,7 @@
 // the reader allocate more than a small multiple of its own size.
 
 #include "cursor.hpp"
+#include "shared_rules.hpp"
 
 #include <navee/core/error.hpp>
 #include <navee/gguf/reader.hpp>
@@ -18,8 +19,6 @@ namespace {
 using detail::Cursor;
 using detail::fail_at;
 
-// ggml's GGML_MAX_NAME is 64 including the terminating NUL; llama.cpp refuses longer names.
-constexpr size_t kMaxTensorNameBytes = 63;
 // Smallest possible encodings, used to refuse counts that the rest of the file cannot hold.
 constexpr uint64_t kMinKvBytes = 8 + 4 + 1;              // empty key, type, one-byte value
 constexpr uint64_t kMinTensorInfoBytes = 8 + 4 + 8 + 4 + 8;  // empty name, n_dims, one ne, type, offset
@@ -150,12 +149,6 @@ std::optional<uint64_t> checked_mul(uint64_t a, uint64_t b) {
   return a * b;
 }
 
-std::string shape_of(const std::vector<int64_t>& ne) {
-  std::string s = "[";
-  for (size_t i = 0; i < ne.size(); ++i) s += fmt::format("{}{}", i ? ", " : "", ne[i]);
-  return s + "]";
-}
-
 }  // namespace
 
 void Reader::parse(const ReadLimits& limits) {
@@ -235,9 +228,9 @@ void Reader::parse(const ReadLimits& limits) {
     TensorInfo t;
     t.name = cur.string(limits.max_string_bytes, [&] { return fmt::format("tensor #{} name", i); });
     if (t.name.empty()) fail_at(file, fmt::format("tensor #{} name", i), "empty name", at);
-    if (t.name.size() > kMaxTensorNameBytes)
+    if (t.name.size() > detail::kMaxTensorNameBytes)
       fail_at(file, fmt::format("tensor #{} name '{}'", i, detail::shown(t.name)),
-              fmt::format("{} bytes, longer than ggml's limit of {}", t.name.size(), kMaxTensorNameBytes), at);
+              fmt::format("{} bytes, longer than ggml's limit of {}", t.name.size(), detail::kMaxTensorNameBytes), at);
     const std::string field = fmt::format("tensor '{}'", detail::shown(t.name));
     const auto what = [&] { return field; };
     if (tensor_index_.count(t.name) != 0)
@@ -287,7 +280,7 @@ void Reader::parse(const ReadLimits& limits) {
     const auto row_bytes = checked_mul(static_cast<uint64_t>(t.ne[0] / info->block_elems), info->block_bytes);
     const auto nbytes = row_bytes ? checked_mul(*row_bytes, static_cast<uint64_t>(rows)) : std::nullopt;
     if (!nbytes || *nbytes > std::numeric_limits<size_t>::max())
-      fail_at(file, field, fmt::format("{} {} does not fit in memory", info->name, shape_of(t.ne)), dims_at);
+      fail_at(file, field, fmt::format("{} {} does not fit in memory", info->name, detail::shape_text(t.ne)), dims_at);
     t.nbytes = static_cast<size_t>(*nbytes);
 
     tensor_index_.emplace(t.name, tensors_.size());

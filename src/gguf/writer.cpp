@@ -2,6 +2,8 @@
 // fuzz seeds) and write() (multi-gigabyte quantized models) share the layout code and write() never holds a
 // second copy of the tensor data in memory.
 
+#include "shared_rules.hpp"
+
 #include <navee/core/error.hpp>
 #include <navee/gguf/reader.hpp>
 #include <navee/gguf/writer.hpp>
@@ -21,7 +23,6 @@ namespace {
 static_assert(std::endian::native == std::endian::little, "GGUF is little-endian; big-endian hosts are not supported");
 
 constexpr uint32_t kWrittenVersion = 3;
-constexpr size_t kMaxTensorNameBytes = 63;  // ggml's GGML_MAX_NAME minus the NUL
 
 using Sink = std::function<void(std::span<const std::byte>)>;
 
@@ -91,12 +92,6 @@ size_t alignment_of(const std::vector<std::pair<std::string, Value>>& metadata) 
   return kDefaultAlignment;
 }
 
-std::string shape_of(const std::vector<int64_t>& ne) {
-  std::string s = "[";
-  for (size_t i = 0; i < ne.size(); ++i) s += fmt::format("{}{}", i ? ", " : "", ne[i]);
-  return s + "]";
-}
-
 }  // namespace
 
 void Writer::set(std::string key, Value value) {
@@ -110,8 +105,8 @@ void Writer::set(std::string key, Value value) {
 }
 
 size_t Writer::checked_tensor_bytes(const std::string& name, const std::vector<int64_t>& ne, DType type) const {
-  if (name.empty() || name.size() > kMaxTensorNameBytes)
-    fail("gguf writer: tensor '{}': name must be 1..{} bytes, found {}", name, kMaxTensorNameBytes, name.size());
+  if (name.empty() || name.size() > detail::kMaxTensorNameBytes)
+    fail("gguf writer: tensor '{}': name must be 1..{} bytes, found {}", name, detail::kMaxTensorNameBytes, name.size());
   for (const Tensor& t : tensors_)
     if (t.name == name) fail("gguf writer: tensor '{}' added twice", name);
   if (ne.empty() || ne.size() > static_cast<size_t>(kMaxDims))
@@ -122,14 +117,14 @@ size_t Writer::checked_tensor_bytes(const std::string& name, const std::vector<i
   for (size_t i = 0; i < ne.size(); ++i) {
     if (ne[i] < 0) fail("gguf writer: tensor '{}': ne[{}] is {}, expected >= 0", name, i, ne[i]);
     if (i > 0 && __builtin_mul_overflow(rows, ne[i], &rows))
-      fail("gguf writer: tensor '{}': shape {} overflows int64", name, shape_of(ne));
+      fail("gguf writer: tensor '{}': shape {} overflows int64", name, detail::shape_text(ne));
   }
   if (ne[0] % info->block_elems != 0)
     fail("gguf writer: tensor '{}': ne[0] = {} is not a multiple of {}, the block size of {}", name, ne[0],
          info->block_elems, info->name);
   size_t expected = 0;
   if (__builtin_mul_overflow(dtype_row_bytes(type, ne[0]), static_cast<size_t>(rows), &expected))
-    fail("gguf writer: tensor '{}': {} {} does not fit in memory", name, info->name, shape_of(ne));
+    fail("gguf writer: tensor '{}': {} {} does not fit in memory", name, info->name, detail::shape_text(ne));
   return expected;
 }
 
@@ -137,7 +132,7 @@ void Writer::add_tensor(std::string name, std::vector<int64_t> ne, DType type, s
   const size_t expected = checked_tensor_bytes(name, ne, type);
   if (data.size() != expected)
     fail("gguf writer: tensor '{}': {} bytes of data, expected {} for {} {}", name, data.size(), expected,
-         dtype_name(type), shape_of(ne));
+         dtype_name(type), detail::shape_text(ne));
   tensors_.push_back(Tensor{std::move(name), std::move(ne), type, expected, {data.begin(), data.end()}, {}});
 }
 

@@ -28,12 +28,11 @@ using detail::JsonObject;
 
 constexpr int64_t kMaxDim = int64_t{1} << 20;      // widths, ranks, head dims
 constexpr int64_t kMaxCount = int64_t{1} << 16;    // layers, heads, experts
-constexpr int64_t kMaxVocab = int64_t{1} << 24;
 
 DeepseekV2TextConfig read_text(const JsonObject& c) {
   DeepseekV2TextConfig t;
   t.use_mla = c.bool_or("use_mla", true);
-  t.vocab_size = c.int_or("vocab_size", t.vocab_size, 1, kMaxVocab);
+  t.vocab_size = c.int_or("vocab_size", t.vocab_size, 1, detail::kMaxVocab);
   t.hidden_size = c.int_or("hidden_size", t.hidden_size, 1, kMaxDim);
   t.intermediate_size = c.int_or("intermediate_size", t.intermediate_size, 1, kMaxDim);
   t.moe_intermediate_size = c.int_or("moe_intermediate_size", t.moe_intermediate_size, 1, kMaxDim);
@@ -57,8 +56,8 @@ DeepseekV2TextConfig read_text(const JsonObject& c) {
   }
   t.rope_theta = c.number_or("rope_theta", t.rope_theta);
   t.rms_norm_eps = c.number_or("rms_norm_eps", t.rms_norm_eps);
-  t.bos_token_id = c.int_or("bos_token_id", t.bos_token_id, 0, kMaxVocab);
-  t.eos_token_id = c.int_or("eos_token_id", t.eos_token_id, 0, kMaxVocab);
+  t.bos_token_id = c.int_or("bos_token_id", t.bos_token_id, 0, detail::kMaxVocab);
+  t.eos_token_id = c.int_or("eos_token_id", t.eos_token_id, 0, detail::kMaxVocab);
   t.tie_word_embeddings = c.bool_or("tie_word_embeddings", false);
 
   if (c.find("rope_scaling") != nullptr)

@@ -17,6 +17,10 @@ namespace navee::hf::detail {
 
 using nlohmann::json;
 
+// The largest vocabulary (and so token id) a config.json or tokenizer.json may declare: far above any real
+// model's, low enough that a hostile count cannot size an allocation.
+inline constexpr int64_t kMaxVocab = int64_t{1} << 24;
+
 // Parses a JSON file; errors name the path.
 json read_json_file(const std::filesystem::path& path);
 

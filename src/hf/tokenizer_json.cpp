@@ -19,7 +19,6 @@ using detail::json;
 using detail::JsonObject;
 
 constexpr int32_t kNormal = 1, kControl = 3, kUserDefined = 4, kUnused = 5;
-constexpr int64_t kMaxVocab = int64_t{1} << 24;
 
 std::string behavior_name(const JsonObject& step) {
   const std::string b = step.string_or("behavior", "");
@@ -129,8 +128,8 @@ BpeTokenizerData read_hf_bpe_tokenizer(const std::filesystem::path& dir, int64_t
   if (vocab == nullptr || !vocab->is_object() || vocab->empty()) fail("{} is missing or empty", model.path("vocab"));
   std::map<int64_t, std::pair<std::string, int32_t>> by_id;
   for (const auto& [piece, idv] : vocab->items()) {
-    if (!idv.is_number_unsigned() || idv.get<uint64_t>() >= static_cast<uint64_t>(kMaxVocab))
-      fail("{}['{}'] is {}, expected a token id below {}", model.path("vocab"), piece, idv.dump().substr(0, 40), kMaxVocab);
+    if (!idv.is_number_unsigned() || idv.get<uint64_t>() >= static_cast<uint64_t>(detail::kMaxVocab))
+      fail("{}['{}'] is {}, expected a token id below {}", model.path("vocab"), piece, idv.dump().substr(0, 40), detail::kMaxVocab);
     const int64_t id = idv.get<int64_t>();
     if (!by_id.emplace(id, std::make_pair(piece, kNormal)).second)
       fail("{}: id {} is given to both '{}' and '{}'", model.path("vocab"), id, by_id[id].first, piece);
@@ -141,7 +140,7 @@ BpeTokenizerData read_hf_bpe_tokenizer(const std::filesystem::path& dir, int64_t
       const json& a = (*added)[i];
       if (!a.is_object()) fail("{}[{}] is not an object", top.path("added_tokens"), i);
       const JsonObject o{&a, fmt::format("{}[{}]", top.path("added_tokens"), i)};
-      const int64_t id = o.require_int("id", 0, kMaxVocab - 1);
+      const int64_t id = o.require_int("id", 0, detail::kMaxVocab - 1);
       const std::string content = o.string_or("content", "");
       if (content.empty()) fail("{} is missing or empty", o.path("content"));
       for (const char* flag : {"lstrip", "rstrip", "single_word"}) {

@@ -5,6 +5,7 @@
 
 #include "io/manifest_support.hpp"
 
+#include <navee/core/csv_lines.hpp>
 #include <navee/core/error.hpp>
 #include <navee/io/dataset_import.hpp>
 
@@ -15,12 +16,6 @@
 
 namespace navee {
 namespace {
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
 
 // Splits one CSV line; false when a quoted field is not closed (or has text after its closing quote).
 bool split_fields(std::string_view line, std::vector<std::string>& fields) {
@@ -50,7 +45,7 @@ bool split_fields(std::string_view line, std::vector<std::string>& fields) {
       if (i < line.size() && line[i] != ',') return false;
     } else {
       const size_t end = std::min(line.find(',', i), line.size());
-      field = std::string(trim(line.substr(i, end - i)));
+      field = std::string(csv_trim(line.substr(i, end - i)));
       i = end;
     }
     fields.push_back(std::move(field));
@@ -91,7 +86,7 @@ Manifest import_csv(const std::filesystem::path& csv_path, const ImportOptions& 
   int line_number = 0;
   while (!text.empty()) {
     const size_t end = text.find('\n');
-    const std::string_view line = trim(text.substr(0, end));
+    const std::string_view line = csv_trim(text.substr(0, end));
     text = end == std::string_view::npos ? std::string_view{} : text.substr(end + 1);
     ++line_number;
     ++manifest.lines_read;

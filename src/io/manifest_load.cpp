@@ -4,6 +4,7 @@
 
 #include "io/manifest_support.hpp"
 
+#include <navee/core/csv_lines.hpp>
 #include <navee/core/error.hpp>
 
 #include <fmt/format.h>
@@ -18,12 +19,6 @@ namespace {
 using nlohmann::json;
 
 constexpr std::string_view kKnownKeys[] = {"id", "image", "box", "task", "label", "split"};
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
 
 const char* json_type(const json& v) { return v.type_name(); }
 
@@ -89,7 +84,7 @@ Manifest parse_manifest(std::string_view text, const std::filesystem::path& sour
     text = end == std::string_view::npos ? std::string_view{} : text.substr(end + 1);
     ++line_number;
     ++manifest.lines_read;
-    const std::string_view line = trim(raw);
+    const std::string_view line = csv_trim(raw);
     if (line.empty() || line.front() == '#') continue;
 
     json object;

@@ -2,6 +2,7 @@
 // select_best_resolution / tokenize_with_images, PIL ImageOps.pad/contain, modeling_deepseek_vl_v2.py
 // prepare_inputs_embeds with tile_tag "2D", global_view_pos "head").
 
+#include <navee/core/stopwatch.hpp>
 #include <navee/core/error.hpp>
 #include <navee/gguf/reader.hpp>
 #include <navee/model/dsvl2_image.hpp>
@@ -118,9 +119,6 @@ std::vector<float> dsvl2_layout(std::span<const float> tile_rows, const Dsvl2Can
 
 ImageEmbedding embed_image_dsvl2(const ClipVisionModel& clip, const ImageRGB8& image, bool cropping, ThreadPool& pool) {
   using Clock = std::chrono::steady_clock;
-  const auto ms_since = [](Clock::time_point t) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-  };
   const auto& hp = clip.hparams();
   if (hp.projector != ClipProjector::DeepseekVl2)
     fail("{}: not a deepseek-vl2 mmproj (clip.projector_type)", clip.file().display_name());

@@ -1,3 +1,4 @@
+#include <navee/core/stopwatch.hpp>
 #include <navee/core/error.hpp>
 #include <navee/gguf/reader.hpp>
 #include <navee/model/dsvl2_image.hpp>
@@ -12,7 +13,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 }  // namespace
 

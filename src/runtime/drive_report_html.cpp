@@ -35,7 +35,6 @@ tr.dropped td { color: #888; }
 tr.fallback td.fb { color: #b00000; }
 )";
 
-std::string context_name(const std::string& c) { return c.empty() ? "(none)" : c; }
 
 // The colour of a context in every chart: the map's colours when there are rules, else a palette in order
 // of first appearance.
@@ -99,7 +98,7 @@ std::string summary_section(const DriveSummary& s) {
     std::string exits;
     for (const auto& [task, layer] : c->exits) exits += fmt::format("{}{}@{}", exits.empty() ? "" : " ", task, layer);
     h += c == &s.overall ? "<tr class=\"all\">" : "<tr>";
-    h += td(c == &s.overall ? c->context : context_name(c->context)) + td_num(fmt::format("{}", c->frames)) +
+    h += td(c == &s.overall ? c->context : context_display_name(c->context)) + td_num(fmt::format("{}", c->frames)) +
          td_num(fmt::format("{}", c->dropped)) + td_num(fmt::format("{}", c->late)) + td_num(ms(c->p50_ms, ran)) +
          td_num(ms(c->p95_ms, ran)) + td_num(ms(c->max_ms, ran)) +
          td_num(ms(c->full_p50_ms.value_or(0), c->full_p50_ms.has_value())) +
@@ -116,7 +115,7 @@ std::string summary_section(const DriveSummary& s) {
       std::string by_context;
       for (const ContextSummary& c : s.contexts) {
         if (const auto it = c.fallbacks.find(name); it != c.fallbacks.end())
-          by_context += fmt::format("{}{} {}", by_context.empty() ? "" : ", ", context_name(c.context), it->second);
+          by_context += fmt::format("{}{} {}", by_context.empty() ? "" : ", ", context_display_name(c.context), it->second);
       }
       h += "<tr>" + td(name) + td_num(fmt::format("{}", n)) + td(by_context) + "</tr>\n";
     }
@@ -160,7 +159,7 @@ std::string context_bands_svg(std::span<const FrameResult> frames, const Context
     svg += fmt::format(
         "<rect data-context=\"{}\" x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\">"
         "<title>{} {:.2f}-{:.2f} s ({} frames)</title></rect>\n",
-        esc(frames[i].context), x, band_y, w, band_h, esc(colour(frames[i].context)), esc(context_name(frames[i].context)),
+        esc(frames[i].context), x, band_y, w, band_h, esc(colour(frames[i].context)), esc(context_display_name(frames[i].context)),
         a, b, j - i);
     i = j;
   }
@@ -210,7 +209,7 @@ std::string context_bands_svg(std::span<const FrameResult> frames, const Context
   for (const std::string& c : contexts) {
     const auto [x, y] = at(slot++);
     svg += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"22\" height=\"12\" fill=\"{}\"/><text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n",
-                       x, y - 10, esc(colour(c)), x + 28, y, esc(context_name(c)));
+                       x, y - 10, esc(colour(c)), x + 28, y, esc(context_display_name(c)));
   }
   auto [x, y] = at(slot++);
   svg += fmt::format("<polygon points=\"{:.1f},{:.1f} {:.1f},{:.1f} {:.1f},{:.1f}\" fill=\"{}\"/><text x=\"{:.1f}\" y=\"{:.1f}\">fallback</text>\n",
@@ -321,7 +320,7 @@ std::string map_section(const DriveReportInput& in, const ContextColours& colour
   options.title = in.title;
   for (const FrameResult& f : in.frames) {
     if (!f.x || !f.y) continue;
-    std::string title = fmt::format("t={:.3f} s, {}", f.t_s, context_name(f.context));
+    std::string title = fmt::format("t={:.3f} s, {}", f.t_s, context_display_name(f.context));
     if (f.dropped) title += ", dropped";
     if (has_fallback(f)) title += ", " + fallbacks_of(f);
     options.markers.push_back(nav::MapSvgMarker{*f.x, *f.y, colour(f.context), has_fallback(f), title});
@@ -346,7 +345,7 @@ std::string frames_section(std::span<const FrameResult> frames) {
     std::string state = f.dropped ? "dropped" + (f.drop_reason.empty() ? "" : ": " + f.drop_reason) : "";
     if (f.late) state += state.empty() ? "late" : ", late";
     h += f.dropped ? "<tr class=\"dropped\">" : has_fallback(f) ? "<tr class=\"fallback\">" : "<tr>";
-    h += td_num(fmt::format("{:.3f}", f.t_s)) + td(context_name(f.context)) + td(tasks) + "<td class=\"fb\">" +
+    h += td_num(fmt::format("{:.3f}", f.t_s)) + td(context_display_name(f.context)) + td(tasks) + "<td class=\"fb\">" +
          esc(fallbacks_of(f)) + "</td>" + td_num(f.dropped ? "-" : fmt::format("{:.1f}", f.latency.total_ms)) +
          td(state) + "</tr>\n";
   }

@@ -92,8 +92,6 @@ ContextSummary finish(Tally t) {
   return s;
 }
 
-std::string context_name(const std::string& c) { return c.empty() ? "(none)" : c; }
-
 std::string ms_cell(double v, bool present) { return present ? fmt::format("{:.1f}", v) : "-"; }
 
 std::string exits_cell(const ContextSummary& c) {
@@ -146,7 +144,7 @@ std::string drive_summary_text(const DriveSummary& s) {
   all.push_back(&s.overall);
   for (const ContextSummary* c : all) {
     const bool ran = c->frames > 0;
-    rows.push_back({context_name(c->context), fmt::format("{}", c->frames), fmt::format("{}", c->dropped),
+    rows.push_back({context_display_name(c->context), fmt::format("{}", c->frames), fmt::format("{}", c->dropped),
                     fmt::format("{}", c->late), ms_cell(c->p50_ms, ran), ms_cell(c->p95_ms, ran),
                     ms_cell(c->max_ms, ran), ms_cell(c->full_p50_ms.value_or(0), c->full_p50_ms.has_value()),
                     c->saving ? fmt::format("{:.1f}%", 100.0 * *c->saving) : "-", exits_cell(*c)});
@@ -170,7 +168,7 @@ std::string drive_summary_text(const DriveSummary& s) {
     std::string by_context;
     for (const ContextSummary& c : s.contexts) {
       if (const auto it = c.fallbacks.find(name); it != c.fallbacks.end()) {
-        by_context += fmt::format("{}{} {}", by_context.empty() ? "" : ", ", context_name(c.context), it->second);
+        by_context += fmt::format("{}{} {}", by_context.empty() ? "" : ", ", context_display_name(c.context), it->second);
       }
     }
     out += fmt::format("fallback {}: {} task run{} ({})\n", name, n, n == 1 ? "" : "s", by_context);
@@ -181,7 +179,7 @@ std::string drive_summary_text(const DriveSummary& s) {
     std::string by_context;
     for (const ContextSummary& c : s.contexts) {
       if (!c.agreement) continue;
-      by_context += fmt::format("{}{} {:.1f}%", by_context.empty() ? "" : ", ", context_name(c.context), 100.0 * *c.agreement);
+      by_context += fmt::format("{}{} {:.1f}%", by_context.empty() ? "" : ", ", context_display_name(c.context), 100.0 * *c.agreement);
     }
     out += fmt::format("agreement with full depth: {:.1f}% of answers ({})\n", 100.0 * *s.overall.agreement, by_context);
   }
@@ -189,7 +187,7 @@ std::string drive_summary_text(const DriveSummary& s) {
     std::string by_context;
     for (const ContextSummary& c : s.contexts) {
       if (!c.accuracy) continue;
-      by_context += fmt::format("{}{} {:.1f}%", by_context.empty() ? "" : ", ", context_name(c.context), 100.0 * *c.accuracy);
+      by_context += fmt::format("{}{} {:.1f}%", by_context.empty() ? "" : ", ", context_display_name(c.context), 100.0 * *c.accuracy);
       if (c.full_depth_accuracy) by_context += fmt::format(" (full {:.1f}%)", 100.0 * *c.full_depth_accuracy);
     }
     out += fmt::format("accuracy against ground truth: {:.1f}% of {} answers at the exits, {} at full depth ({})\n",
@@ -200,5 +198,7 @@ std::string drive_summary_text(const DriveSummary& s) {
   }
   return out;
 }
+
+std::string context_display_name(const std::string& context) { return context.empty() ? "(none)" : context; }
 
 }  // namespace navee::runtime

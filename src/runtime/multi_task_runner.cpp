@@ -5,6 +5,7 @@
 // Escalation deepens each segment in that order (deepen() needs earlier positions first), from the
 // residuals kept at the depth each segment was last run to.
 
+#include <navee/core/stopwatch.hpp>
 #include <navee/core/error.hpp>
 #include <navee/ee/crop.hpp>
 #include <navee/ee/token_scores.hpp>
@@ -21,9 +22,11 @@
 namespace navee::runtime {
 
 namespace {
-
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+}  // namespace
+
+// Not in the anonymous namespace: MultiTaskRunner::Impl (external linkage) holds one.
+namespace multi_task_detail {
 
 // A segment of positions with the residual after the last block it was run through.
 struct Segment {
@@ -32,7 +35,8 @@ struct Segment {
   std::vector<float> residual;
 };
 
-}  // namespace
+}  // namespace multi_task_detail
+using multi_task_detail::Segment;
 
 struct MultiTaskRunner::Impl {
   std::shared_ptr<const LlamaModel> model;

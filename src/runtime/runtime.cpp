@@ -1,3 +1,4 @@
+#include <navee/core/stopwatch.hpp>
 #include <navee/core/error.hpp>
 #include <navee/io/image_decode.hpp>
 #include <navee/runtime/frame_image.hpp>
@@ -11,7 +12,6 @@ namespace navee::runtime {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 }  // namespace
 
 NavEeRuntime::NavEeRuntime(std::unique_ptr<MultiTaskRunner> runner, ExitPlanner planner, NavigationTracker& navigation,

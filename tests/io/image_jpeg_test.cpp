@@ -18,16 +18,16 @@ using navee::decode_image_bytes;
 using navee::test::encode_jpeg;
 using navee::test::JpegSpec;
 
-constexpr int kW = 48;
-constexpr int kH = 32;
+constexpr int kJpegW = 48;
+constexpr int kJpegH = 32;
 
 // Smooth gradients (what JPEG keeps well) with a different direction per channel.
 std::vector<uint8_t> gradient(int components) {
-  std::vector<uint8_t> v(static_cast<size_t>(kW * kH * components));
-  for (int y = 0; y < kH; ++y)
-    for (int x = 0; x < kW; ++x)
+  std::vector<uint8_t> v(static_cast<size_t>(kJpegW * kJpegH * components));
+  for (int y = 0; y < kJpegH; ++y)
+    for (int x = 0; x < kJpegW; ++x)
       for (int c = 0; c < components; ++c)
-        v[static_cast<size_t>((y * kW + x) * components + c)] =
+        v[static_cast<size_t>((y * kJpegW + x) * components + c)] =
             static_cast<uint8_t>(c == 0 ? 40 + x * 3 : c == 1 ? 30 + y * 5 : c == 2 ? 200 - x * 2 - y : 20 + x + y);
   return v;
 }
@@ -39,16 +39,16 @@ int max_abs_diff(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
 }
 
 TEST(JpegDecode, BaselineRgbComesBackInRgbOrder) {
-  JpegSpec s{kW, kH, 3, false, false, true, 100, gradient(3), {}};
+  JpegSpec s{kJpegW, kJpegH, 3, false, false, true, 100, gradient(3), {}};
   const ImageRGB8 img = decode_image_bytes(encode_jpeg(s), "gradient.jpg");
-  ASSERT_EQ(img.width, kW);
-  ASSERT_EQ(img.height, kH);
+  ASSERT_EQ(img.width, kJpegW);
+  ASSERT_EQ(img.height, kJpegH);
   // Quality 100 at 4:4:4 loses only rounding in the colour transform and DCT.
   EXPECT_LE(max_abs_diff(img.pixels, s.pixels), 3);
 }
 
 TEST(JpegDecode, ChromaSubsampledFileDecodesCloseToTheSource) {
-  JpegSpec s{kW, kH, 3, false, false, false, 95, gradient(3), {}};
+  JpegSpec s{kJpegW, kJpegH, 3, false, false, false, 95, gradient(3), {}};
   const ImageRGB8 img = decode_image_bytes(encode_jpeg(s), "gradient420.jpg");
   ASSERT_EQ(img.pixels.size(), s.pixels.size());
   EXPECT_LE(max_abs_diff(img.pixels, s.pixels), 12);
@@ -57,7 +57,7 @@ TEST(JpegDecode, ChromaSubsampledFileDecodesCloseToTheSource) {
 TEST(JpegDecode, ProgressiveGivesExactlyTheBaselinePixels) {
   // Progressive scans carry the same quantized coefficients as the baseline scan, so with the same
   // DCT and upsampling the decoded pixels must be identical, not merely close.
-  JpegSpec s{kW, kH, 3, false, false, false, 85, gradient(3), {}};
+  JpegSpec s{kJpegW, kJpegH, 3, false, false, false, 85, gradient(3), {}};
   const ImageRGB8 baseline = decode_image_bytes(encode_jpeg(s), "baseline.jpg");
   s.progressive = true;
   const auto progressive_bytes = encode_jpeg(s);
@@ -66,7 +66,7 @@ TEST(JpegDecode, ProgressiveGivesExactlyTheBaselinePixels) {
 }
 
 TEST(JpegDecode, GrayscaleBecomesEqualChannels) {
-  JpegSpec s{kW, kH, 1, false, false, false, 100, gradient(1), {}};
+  JpegSpec s{kJpegW, kJpegH, 1, false, false, false, 100, gradient(1), {}};
   const ImageRGB8 img = decode_image_bytes(encode_jpeg(s), "gray.jpg");
   ASSERT_EQ(img.pixels.size(), s.pixels.size() * 3);
   int worst = 0;
@@ -89,9 +89,9 @@ std::vector<uint8_t> expected_rgb_from_inverted_cmyk(const std::vector<uint8_t>&
 
 TEST(JpegDecode, CmykAndYcckAreConvertedAsPilDoes) {
   for (const bool ycck : {false, true}) {
-    JpegSpec s{kW, kH, 4, ycck, false, true, 100, gradient(4), {}};
+    JpegSpec s{kJpegW, kJpegH, 4, ycck, false, true, 100, gradient(4), {}};
     const ImageRGB8 img = decode_image_bytes(encode_jpeg(s), ycck ? "ycck.jpg" : "cmyk.jpg");
-    ASSERT_EQ(img.width, kW);
+    ASSERT_EQ(img.width, kJpegW);
     EXPECT_LE(max_abs_diff(img.pixels, expected_rgb_from_inverted_cmyk(s.pixels)), 3) << (ycck ? "YCCK" : "CMYK");
   }
 }
@@ -114,13 +114,13 @@ TEST(JpegDecode, ExifOrientationIsNotApplied) {
                                      0, 1,                                           // one entry
                                      0x01, 0x12, 0, 3, 0, 0, 0, 1, 0, 6, 0, 0,       // Orientation SHORT 1 = 6
                                      0, 0, 0, 0};                                    // no next IFD
-  JpegSpec plain{kW, kH, 3, false, false, true, 95, gradient(3), {}};
+  JpegSpec plain{kJpegW, kJpegH, 3, false, false, true, 95, gradient(3), {}};
   JpegSpec rotated = plain;
   rotated.app1 = exif;
   const ImageRGB8 a = decode_image_bytes(encode_jpeg(plain), "plain.jpg");
   const ImageRGB8 b = decode_image_bytes(encode_jpeg(rotated), "exif6.jpg");
-  EXPECT_EQ(b.width, kW);
-  EXPECT_EQ(b.height, kH);
+  EXPECT_EQ(b.width, kJpegW);
+  EXPECT_EQ(b.height, kJpegH);
   EXPECT_EQ(b.pixels, a.pixels);
 }
 

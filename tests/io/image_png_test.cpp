@@ -20,8 +20,8 @@ using navee::decode_image_bytes;
 using navee::test::encode_png;
 using navee::test::PngSpec;
 
-constexpr int kW = 13;  // odd sizes: partial bytes at 1/2/4 bits, uneven interlace passes
-constexpr int kH = 11;
+constexpr int kPngW = 13;  // odd sizes: partial bytes at 1/2/4 bits, uneven interlace passes
+constexpr int kPngH = 11;
 
 std::vector<uint8_t> pattern(size_t n, uint32_t seed) {
   std::mt19937 rng(seed);
@@ -49,18 +49,18 @@ ImageRGB8 decode(const PngSpec& spec) {
 class PngBothInterlaces : public testing::TestWithParam<bool> {};
 
 TEST_P(PngBothInterlaces, Rgb8IsExact) {
-  PngSpec s{kW, kH, PNG_COLOR_TYPE_RGB, 8, GetParam(), pattern(kW * kH * 3, 1), {}, {}};
+  PngSpec s{kPngW, kPngH, PNG_COLOR_TYPE_RGB, 8, GetParam(), pattern(kPngW * kPngH * 3, 1), {}, {}};
   const ImageRGB8 img = decode(s);
   EXPECT_EQ(img.pixels, s.rows);
 }
 
 TEST_P(PngBothInterlaces, Rgba8DropsAlphaWithoutCompositing) {
-  PngSpec s{kW, kH, PNG_COLOR_TYPE_RGBA, 8, GetParam(), pattern(kW * kH * 4, 2), {}, {}};
+  PngSpec s{kPngW, kPngH, PNG_COLOR_TYPE_RGBA, 8, GetParam(), pattern(kPngW * kPngH * 4, 2), {}, {}};
   s.rows[3] = 0;  // a fully transparent pixel keeps its colour
   const ImageRGB8 img = decode(s);
-  for (int y = 0; y < kH; ++y)
-    for (int x = 0; x < kW; ++x) {
-      const uint8_t* in = s.rows.data() + (y * kW + x) * 4;
+  for (int y = 0; y < kPngH; ++y)
+    for (int x = 0; x < kPngW; ++x) {
+      const uint8_t* in = s.rows.data() + (y * kPngW + x) * 4;
       expect_pixel(img, x, y, in[0], in[1], in[2]);
     }
 }
@@ -68,30 +68,30 @@ TEST_P(PngBothInterlaces, Rgba8DropsAlphaWithoutCompositing) {
 TEST_P(PngBothInterlaces, Rgb16AndRgba16KeepTheHighByte) {
   for (const int type : {PNG_COLOR_TYPE_RGB, PNG_COLOR_TYPE_RGBA}) {
     const int channels = type == PNG_COLOR_TYPE_RGB ? 3 : 4;
-    PngSpec s{kW, kH, type, 16, GetParam(), pattern(kW * kH * channels * 2, 3), {}, {}};
+    PngSpec s{kPngW, kPngH, type, 16, GetParam(), pattern(kPngW * kPngH * channels * 2, 3), {}, {}};
     const ImageRGB8 img = decode(s);
-    for (int y = 0; y < kH; ++y)
-      for (int x = 0; x < kW; ++x) {
-        const uint8_t* in = s.rows.data() + (y * kW + x) * channels * 2;  // big-endian: high byte first
+    for (int y = 0; y < kPngH; ++y)
+      for (int x = 0; x < kPngW; ++x) {
+        const uint8_t* in = s.rows.data() + (y * kPngW + x) * channels * 2;  // big-endian: high byte first
         expect_pixel(img, x, y, in[0], in[2], in[4]);
       }
   }
 }
 
 TEST_P(PngBothInterlaces, Gray8AndGray16AndGrayAlphaBecomeEqualChannels) {
-  const PngSpec gray8{kW, kH, PNG_COLOR_TYPE_GRAY, 8, GetParam(), pattern(kW * kH, 4), {}, {}};
-  const PngSpec gray16{kW, kH, PNG_COLOR_TYPE_GRAY, 16, GetParam(), pattern(kW * kH * 2, 5), {}, {}};
-  const PngSpec gray_alpha8{kW, kH, PNG_COLOR_TYPE_GRAY_ALPHA, 8, GetParam(), pattern(kW * kH * 2, 6), {}, {}};
-  const PngSpec gray_alpha16{kW, kH, PNG_COLOR_TYPE_GRAY_ALPHA, 16, GetParam(), pattern(kW * kH * 4, 7), {}, {}};
+  const PngSpec gray8{kPngW, kPngH, PNG_COLOR_TYPE_GRAY, 8, GetParam(), pattern(kPngW * kPngH, 4), {}, {}};
+  const PngSpec gray16{kPngW, kPngH, PNG_COLOR_TYPE_GRAY, 16, GetParam(), pattern(kPngW * kPngH * 2, 5), {}, {}};
+  const PngSpec gray_alpha8{kPngW, kPngH, PNG_COLOR_TYPE_GRAY_ALPHA, 8, GetParam(), pattern(kPngW * kPngH * 2, 6), {}, {}};
+  const PngSpec gray_alpha16{kPngW, kPngH, PNG_COLOR_TYPE_GRAY_ALPHA, 16, GetParam(), pattern(kPngW * kPngH * 4, 7), {}, {}};
   const struct {
     const PngSpec* spec;
     int bytes_per_pixel;
   } cases[] = {{&gray8, 1}, {&gray16, 2}, {&gray_alpha8, 2}, {&gray_alpha16, 4}};
   for (const auto& c : cases) {
     const ImageRGB8 img = decode(*c.spec);
-    for (int y = 0; y < kH; ++y)
-      for (int x = 0; x < kW; ++x) {
-        const int v = c.spec->rows[static_cast<size_t>((y * kW + x) * c.bytes_per_pixel)];
+    for (int y = 0; y < kPngH; ++y)
+      for (int x = 0; x < kPngW; ++x) {
+        const int v = c.spec->rows[static_cast<size_t>((y * kPngW + x) * c.bytes_per_pixel)];
         expect_pixel(img, x, y, v, v, v);
       }
   }
@@ -100,11 +100,11 @@ TEST_P(PngBothInterlaces, Gray8AndGray16AndGrayAlphaBecomeEqualChannels) {
 TEST_P(PngBothInterlaces, LowBitGrayIsScaledToFullRange) {
   for (const int bits : {1, 2, 4}) {
     const int max = (1 << bits) - 1;
-    const size_t row_bytes = (kW * bits + 7) / 8;
-    PngSpec s{kW, kH, PNG_COLOR_TYPE_GRAY, bits, GetParam(), pattern(row_bytes * kH, 8 + bits), {}, {}};
+    const size_t row_bytes = (kPngW * bits + 7) / 8;
+    PngSpec s{kPngW, kPngH, PNG_COLOR_TYPE_GRAY, bits, GetParam(), pattern(row_bytes * kPngH, 8 + bits), {}, {}};
     const ImageRGB8 img = decode(s);
-    for (int y = 0; y < kH; ++y)
-      for (int x = 0; x < kW; ++x) {
+    for (int y = 0; y < kPngH; ++y)
+      for (int x = 0; x < kPngW; ++x) {
         const int bit = x * bits;
         const int byte = s.rows[y * row_bytes + bit / 8];
         const int sample = (byte >> (8 - bits - bit % 8)) & max;
@@ -118,13 +118,13 @@ TEST_P(PngBothInterlaces, PaletteWithAndWithoutTransparencyLooksUpColours) {
   for (const int bits : {1, 2, 4, 8}) {
     for (const bool with_trns : {false, true}) {
       const int entries = 1 << bits;
-      const size_t row_bytes = (kW * bits + 7) / 8;
-      PngSpec s{kW, kH, PNG_COLOR_TYPE_PALETTE, bits, GetParam(), pattern(row_bytes * kH, 20 + bits), {}, {}};
+      const size_t row_bytes = (kPngW * bits + 7) / 8;
+      PngSpec s{kPngW, kPngH, PNG_COLOR_TYPE_PALETTE, bits, GetParam(), pattern(row_bytes * kPngH, 20 + bits), {}, {}};
       s.palette = pattern(static_cast<size_t>(entries) * 3, 30 + bits);
       if (with_trns) s.trns = std::vector<uint8_t>(static_cast<size_t>(entries), 0);  // all fully transparent
       const ImageRGB8 img = decode(s);
-      for (int y = 0; y < kH; ++y)
-        for (int x = 0; x < kW; ++x) {
+      for (int y = 0; y < kPngH; ++y)
+        for (int x = 0; x < kPngW; ++x) {
           const int bit = x * bits;
           const int byte = s.rows[y * row_bytes + bit / 8];
           const int index = (byte >> (8 - bits - bit % 8)) & (entries - 1);

@@ -14,10 +14,7 @@
 namespace navee {
 namespace {
 
-void write_text(const std::filesystem::path& path, const std::string& text) {
-  std::filesystem::create_directories(path.parent_path());
-  std::ofstream(path, std::ios::binary) << text;
-}
+using test::write_text;
 
 // Three images (the third has no file on disk), CODA's categories in part, and annotations with one of
 // each problem: a bad bbox, an unknown image, an unknown category, a repeated id; plus a small box.

@@ -14,10 +14,7 @@
 namespace navee {
 namespace {
 
-void write_text(const std::filesystem::path& path, const std::string& text) {
-  std::filesystem::create_directories(path.parent_path());
-  std::ofstream(path, std::ios::binary) << text;
-}
+using test::write_text;
 
 void expect_problem(const Manifest& m, int line, const std::string& fragment) {
   for (const auto& p : m.problems) {

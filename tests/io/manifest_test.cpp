@@ -18,10 +18,7 @@ namespace {
 
 using namespace std::string_view_literals;
 
-void write_text(const std::filesystem::path& path, const std::string& text) {
-  std::filesystem::create_directories(path.parent_path());
-  std::ofstream(path, std::ios::binary) << text;
-}
+using test::write_text;
 
 void touch(const std::filesystem::path& path) { write_text(path, "not really an image"); }
 

@@ -46,6 +46,9 @@ struct DriveSummary {
 // Percentiles by nearest rank on the sorted values (p in [0, 100]); 0 for no values.
 double percentile(std::vector<double> values, double p);
 
+// A frame's context as tables and the report show it: "(none)" for frames outside every context.
+std::string context_display_name(const std::string& context);
+
 // Contexts in order of first appearance, then "all". Dropped frames count in `dropped` (and `late`) only:
 // they have no latency and no answers. `exits` breaks ties towards the shallower exit.
 DriveSummary summarize_drive(std::span<const FrameResult> frames, int n_layers);
