@@ -6,8 +6,8 @@
 #include "session_util.hpp"
 #include "task_exit.hpp"
 
-#include <navee/core/stopwatch.hpp>
 #include <navee/core/error.hpp>
+#include <navee/core/stopwatch.hpp>
 #include <navee/gguf/reader.hpp>
 #include <navee/io/image_decode.hpp>
 #include <navee/model/multimodal.hpp>

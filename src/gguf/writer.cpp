@@ -106,7 +106,8 @@ void Writer::set(std::string key, Value value) {
 
 size_t Writer::checked_tensor_bytes(const std::string& name, const std::vector<int64_t>& ne, DType type) const {
   if (name.empty() || name.size() > detail::kMaxTensorNameBytes)
-    fail("gguf writer: tensor '{}': name must be 1..{} bytes, found {}", name, detail::kMaxTensorNameBytes, name.size());
+    fail("gguf writer: tensor '{}': name must be 1..{} bytes, found {}", name, detail::kMaxTensorNameBytes,
+         name.size());
   for (const Tensor& t : tensors_)
     if (t.name == name) fail("gguf writer: tensor '{}' added twice", name);
   if (ne.empty() || ne.size() > static_cast<size_t>(kMaxDims))

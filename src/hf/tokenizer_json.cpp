@@ -129,7 +129,8 @@ BpeTokenizerData read_hf_bpe_tokenizer(const std::filesystem::path& dir, int64_t
   std::map<int64_t, std::pair<std::string, int32_t>> by_id;
   for (const auto& [piece, idv] : vocab->items()) {
     if (!idv.is_number_unsigned() || idv.get<uint64_t>() >= static_cast<uint64_t>(detail::kMaxVocab))
-      fail("{}['{}'] is {}, expected a token id below {}", model.path("vocab"), piece, idv.dump().substr(0, 40), detail::kMaxVocab);
+      fail("{}['{}'] is {}, expected a token id below {}", model.path("vocab"), piece, idv.dump().substr(0, 40),
+           detail::kMaxVocab);
     const int64_t id = idv.get<int64_t>();
     if (!by_id.emplace(id, std::make_pair(piece, kNormal)).second)
       fail("{}: id {} is given to both '{}' and '{}'", model.path("vocab"), id, by_id[id].first, piece);

@@ -2,8 +2,8 @@
 // select_best_resolution / tokenize_with_images, PIL ImageOps.pad/contain, modeling_deepseek_vl_v2.py
 // prepare_inputs_embeds with tile_tag "2D", global_view_pos "head").
 
-#include <navee/core/stopwatch.hpp>
 #include <navee/core/error.hpp>
+#include <navee/core/stopwatch.hpp>
 #include <navee/gguf/reader.hpp>
 #include <navee/model/dsvl2_image.hpp>
 #include <navee/model/image_preprocess.hpp>

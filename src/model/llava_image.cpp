@@ -1,5 +1,5 @@
-#include <navee/core/stopwatch.hpp>
 #include <navee/core/error.hpp>
+#include <navee/core/stopwatch.hpp>
 #include <navee/gguf/reader.hpp>
 #include <navee/model/dsvl2_image.hpp>
 #include <navee/model/llava_image.hpp>

@@ -35,7 +35,6 @@ tr.dropped td { color: #888; }
 tr.fallback td.fb { color: #b00000; }
 )";
 
-
 // The colour of a context in every chart: the map's colours when there are rules, else a palette in order
 // of first appearance.
 class ContextColours {
@@ -115,7 +114,8 @@ std::string summary_section(const DriveSummary& s) {
       std::string by_context;
       for (const ContextSummary& c : s.contexts) {
         if (const auto it = c.fallbacks.find(name); it != c.fallbacks.end())
-          by_context += fmt::format("{}{} {}", by_context.empty() ? "" : ", ", context_display_name(c.context), it->second);
+          by_context +=
+              fmt::format("{}{} {}", by_context.empty() ? "" : ", ", context_display_name(c.context), it->second);
       }
       h += "<tr>" + td(name) + td_num(fmt::format("{}", n)) + td(by_context) + "</tr>\n";
     }
@@ -159,8 +159,8 @@ std::string context_bands_svg(std::span<const FrameResult> frames, const Context
     svg += fmt::format(
         "<rect data-context=\"{}\" x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\">"
         "<title>{} {:.2f}-{:.2f} s ({} frames)</title></rect>\n",
-        esc(frames[i].context), x, band_y, w, band_h, esc(colour(frames[i].context)), esc(context_display_name(frames[i].context)),
-        a, b, j - i);
+        esc(frames[i].context), x, band_y, w, band_h, esc(colour(frames[i].context)),
+        esc(context_display_name(frames[i].context)), a, b, j - i);
     i = j;
   }
   svg += "</g>\n<g id=\"frame_ticks\" stroke=\"#444\" stroke-width=\"1\">\n";
@@ -208,8 +208,10 @@ std::string context_bands_svg(std::span<const FrameResult> frames, const Context
   const auto at = [&](size_t k) { return std::pair{left + 230.0 * static_cast<double>(k % 4), legend_y + 20.0 * static_cast<double>(k / 4)}; };
   for (const std::string& c : contexts) {
     const auto [x, y] = at(slot++);
-    svg += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"22\" height=\"12\" fill=\"{}\"/><text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n",
-                       x, y - 10, esc(colour(c)), x + 28, y, esc(context_display_name(c)));
+    svg += fmt::format(
+        "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"22\" height=\"12\" fill=\"{}\"/><text x=\"{:.1f}\" "
+        "y=\"{:.1f}\">{}</text>\n",
+        x, y - 10, esc(colour(c)), x + 28, y, esc(context_display_name(c)));
   }
   auto [x, y] = at(slot++);
   svg += fmt::format("<polygon points=\"{:.1f},{:.1f} {:.1f},{:.1f} {:.1f},{:.1f}\" fill=\"{}\"/><text x=\"{:.1f}\" y=\"{:.1f}\">fallback</text>\n",

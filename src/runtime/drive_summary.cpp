@@ -168,7 +168,8 @@ std::string drive_summary_text(const DriveSummary& s) {
     std::string by_context;
     for (const ContextSummary& c : s.contexts) {
       if (const auto it = c.fallbacks.find(name); it != c.fallbacks.end()) {
-        by_context += fmt::format("{}{} {}", by_context.empty() ? "" : ", ", context_display_name(c.context), it->second);
+        by_context +=
+            fmt::format("{}{} {}", by_context.empty() ? "" : ", ", context_display_name(c.context), it->second);
       }
     }
     out += fmt::format("fallback {}: {} task run{} ({})\n", name, n, n == 1 ? "" : "s", by_context);
@@ -179,7 +180,8 @@ std::string drive_summary_text(const DriveSummary& s) {
     std::string by_context;
     for (const ContextSummary& c : s.contexts) {
       if (!c.agreement) continue;
-      by_context += fmt::format("{}{} {:.1f}%", by_context.empty() ? "" : ", ", context_display_name(c.context), 100.0 * *c.agreement);
+      by_context += fmt::format("{}{} {:.1f}%", by_context.empty() ? "" : ", ", context_display_name(c.context),
+                                100.0 * *c.agreement);
     }
     out += fmt::format("agreement with full depth: {:.1f}% of answers ({})\n", 100.0 * *s.overall.agreement, by_context);
   }
@@ -187,7 +189,8 @@ std::string drive_summary_text(const DriveSummary& s) {
     std::string by_context;
     for (const ContextSummary& c : s.contexts) {
       if (!c.accuracy) continue;
-      by_context += fmt::format("{}{} {:.1f}%", by_context.empty() ? "" : ", ", context_display_name(c.context), 100.0 * *c.accuracy);
+      by_context += fmt::format("{}{} {:.1f}%", by_context.empty() ? "" : ", ", context_display_name(c.context),
+                                100.0 * *c.accuracy);
       if (c.full_depth_accuracy) by_context += fmt::format(" (full {:.1f}%)", 100.0 * *c.full_depth_accuracy);
     }
     out += fmt::format("accuracy against ground truth: {:.1f}% of {} answers at the exits, {} at full depth ({})\n",

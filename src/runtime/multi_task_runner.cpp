@@ -5,8 +5,8 @@
 // Escalation deepens each segment in that order (deepen() needs earlier positions first), from the
 // residuals kept at the depth each segment was last run to.
 
-#include <navee/core/stopwatch.hpp>
 #include <navee/core/error.hpp>
+#include <navee/core/stopwatch.hpp>
 #include <navee/ee/crop.hpp>
 #include <navee/ee/token_scores.hpp>
 #include <navee/model/multimodal.hpp>

@@ -1,5 +1,5 @@
-#include <navee/core/stopwatch.hpp>
 #include <navee/core/error.hpp>
+#include <navee/core/stopwatch.hpp>
 #include <navee/io/image_decode.hpp>
 #include <navee/runtime/frame_image.hpp>
 #include <navee/runtime/runtime.hpp>

@@ -81,8 +81,10 @@ TEST_P(PngBothInterlaces, Rgb16AndRgba16KeepTheHighByte) {
 TEST_P(PngBothInterlaces, Gray8AndGray16AndGrayAlphaBecomeEqualChannels) {
   const PngSpec gray8{kPngW, kPngH, PNG_COLOR_TYPE_GRAY, 8, GetParam(), pattern(kPngW * kPngH, 4), {}, {}};
   const PngSpec gray16{kPngW, kPngH, PNG_COLOR_TYPE_GRAY, 16, GetParam(), pattern(kPngW * kPngH * 2, 5), {}, {}};
-  const PngSpec gray_alpha8{kPngW, kPngH, PNG_COLOR_TYPE_GRAY_ALPHA, 8, GetParam(), pattern(kPngW * kPngH * 2, 6), {}, {}};
-  const PngSpec gray_alpha16{kPngW, kPngH, PNG_COLOR_TYPE_GRAY_ALPHA, 16, GetParam(), pattern(kPngW * kPngH * 4, 7), {}, {}};
+  const PngSpec gray_alpha8{kPngW, kPngH, PNG_COLOR_TYPE_GRAY_ALPHA, 8, GetParam(), pattern(kPngW * kPngH * 2, 6),
+                            {},    {}};
+  const PngSpec gray_alpha16{kPngW, kPngH, PNG_COLOR_TYPE_GRAY_ALPHA, 16, GetParam(), pattern(kPngW * kPngH * 4, 7),
+                             {},    {}};
   const struct {
     const PngSpec* spec;
     int bytes_per_pixel;
