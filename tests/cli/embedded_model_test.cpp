@@ -27,13 +27,13 @@ const fs::path kModel = test::source_dir() / "data/models/navee-drive-vlm.gguf";
 const fs::path kMmproj = test::source_dir() / "data/models/navee-drive-vlm-mmproj.gguf";
 
 // Full-depth accuracy floors per task on this (deterministic) set: what the committed model scored on it
-// when it was committed (light 39/44, pedestrian 16/24, cyclist 19/20, vehicle 23/36, animal 27/36), less
+// when it was committed (light 44/44, pedestrian 24/24, cyclist 19/20, vehicle 35/36, animal 33/36), less
 // about two records' worth, so that a rounding change flipping a near-tie does not fail it while a broken
 // engine, crop or preprocessing (chance level: 25% / 50%) does. The frame-level tasks waymo_person and
-// waymo_vehicle are at chance for this model (docs/model.md: not learnt yet at a 112x112 tile): they get
-// no floor until a better-trained model is committed.
+// waymo_vehicle are not learnt at this model's 112x112 tile (docs/model.md: 51% and 59% held out, a
+// person 5-8 pixels tall): they get no floor; the test only checks that the set has records of them.
 const std::map<std::string, double> kFloors = {
-    {"traffic_light_state", 0.80}, {"pedestrian", 0.58}, {"cyclist", 0.85}, {"vehicle", 0.55}, {"animal", 0.66},
+    {"traffic_light_state", 0.93}, {"pedestrian", 0.90}, {"cyclist", 0.85}, {"vehicle", 0.90}, {"animal", 0.85},
 };
 
 class EmbeddedModel : public ::testing::Test {
