@@ -3,6 +3,7 @@
 // sum in double, x*scale*weight as two multiplies); exp is a vector polynomial accurate to ~2 ulp.
 
 #include "kernels/ops_isa.hpp"
+#include "kernels/simd_exp_x86.hpp"
 
 #include <immintrin.h>
 
@@ -12,27 +13,6 @@
 namespace navee::ops_detail {
 
 namespace {
-
-// exp(x) by range reduction x = n*ln2 + r, |r| <= ln2/2, and a degree-6 minimax polynomial in r (the
-// Cephes expf coefficients). Inputs below ln(FLT_MIN) give 0 (so -inf -> 0); above 88 saturate at e^88.
-inline __m256 exp256(__m256 x) {
-  const __m256 underflow = _mm256_cmp_ps(x, _mm256_set1_ps(-87.33654f), _CMP_LT_OQ);
-  x = _mm256_min_ps(x, _mm256_set1_ps(88.0f));
-  x = _mm256_max_ps(x, _mm256_set1_ps(-87.33654f));
-  const __m256 n = _mm256_round_ps(_mm256_mul_ps(x, _mm256_set1_ps(1.44269504088896341f)),
-                                   _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-  __m256 r = _mm256_fnmadd_ps(n, _mm256_set1_ps(0.693359375f), x);
-  r = _mm256_fnmadd_ps(n, _mm256_set1_ps(-2.12194440e-4f), r);
-  __m256 y = _mm256_set1_ps(1.9875691500e-4f);
-  y = _mm256_fmadd_ps(y, r, _mm256_set1_ps(1.3981999507e-3f));
-  y = _mm256_fmadd_ps(y, r, _mm256_set1_ps(8.3334519073e-3f));
-  y = _mm256_fmadd_ps(y, r, _mm256_set1_ps(4.1665795894e-2f));
-  y = _mm256_fmadd_ps(y, r, _mm256_set1_ps(1.6666665459e-1f));
-  y = _mm256_fmadd_ps(y, r, _mm256_set1_ps(5.0000001201e-1f));
-  y = _mm256_fmadd_ps(y, _mm256_mul_ps(r, r), _mm256_add_ps(r, _mm256_set1_ps(1.0f)));
-  const __m256i bits = _mm256_slli_epi32(_mm256_add_epi32(_mm256_cvtps_epi32(n), _mm256_set1_epi32(127)), 23);
-  return _mm256_andnot_ps(underflow, _mm256_mul_ps(y, _mm256_castsi256_ps(bits)));
-}
 
 inline float hsum256(__m256 v) {
   __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
@@ -97,14 +77,14 @@ void softmax_avx2(float* x, int64_t n) {
   __m256d acc1 = _mm256_setzero_pd();
   i = 0;
   for (; i + 8 <= n; i += 8) {
-    const __m256 e = exp256(_mm256_sub_ps(_mm256_loadu_ps(x + i), vm));
+    const __m256 e = kernels::exp256_ps(_mm256_sub_ps(_mm256_loadu_ps(x + i), vm));
     _mm256_storeu_ps(x + i, e);
     acc0 = _mm256_add_pd(acc0, widen_lo(e));
     acc1 = _mm256_add_pd(acc1, widen_hi(e));
   }
   if (i < n) {
     const __m256i mask = tail_mask(n - i);
-    const __m256 e = _mm256_and_ps(exp256(_mm256_sub_ps(_mm256_maskload_ps(x + i, mask), vm)),
+    const __m256 e = _mm256_and_ps(kernels::exp256_ps(_mm256_sub_ps(_mm256_maskload_ps(x + i, mask), vm)),
                                    _mm256_castsi256_ps(mask));
     _mm256_maskstore_ps(x + i, mask, e);
     acc0 = _mm256_add_pd(acc0, widen_lo(e));
@@ -118,7 +98,8 @@ void softmax_avx2(float* x, int64_t n) {
 }
 
 inline __m256 swiglu8(__m256 g, __m256 u) {
-  const __m256 denom = _mm256_add_ps(_mm256_set1_ps(1.0f), exp256(_mm256_sub_ps(_mm256_setzero_ps(), g)));
+  const __m256 denom =
+      _mm256_add_ps(_mm256_set1_ps(1.0f), kernels::exp256_ps(_mm256_sub_ps(_mm256_setzero_ps(), g)));
   return _mm256_mul_ps(_mm256_div_ps(g, denom), u);
 }
 

@@ -2,6 +2,7 @@
 // lanes, with mask registers for the row tails. Same ggml-matching arithmetic as ops_scalar.cpp.
 
 #include "kernels/ops_isa.hpp"
+#include "kernels/simd_exp_x86.hpp"
 
 // GCC 12's AVX-512 headers initialise their "undefined" vectors from themselves (`__m512 __Y = __Y;`),
 // which -W(maybe-)uninitialized reports at every inlined use (GCC PR 105593); the values are never read.
@@ -17,26 +18,6 @@
 namespace navee::ops_detail {
 
 namespace {
-
-// exp(x): x = n*ln2 + r and the Cephes degree-6 polynomial in r, as in ops_avx2.cpp; below ln(FLT_MIN) -> 0.
-inline __m512 exp512(__m512 x) {
-  const __mmask16 keep = _mm512_cmp_ps_mask(x, _mm512_set1_ps(-87.33654f), _CMP_GE_OQ);
-  x = _mm512_min_ps(x, _mm512_set1_ps(88.0f));
-  x = _mm512_max_ps(x, _mm512_set1_ps(-87.33654f));
-  const __m512 n = _mm512_roundscale_ps(_mm512_mul_ps(x, _mm512_set1_ps(1.44269504088896341f)),
-                                        _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-  __m512 r = _mm512_fnmadd_ps(n, _mm512_set1_ps(0.693359375f), x);
-  r = _mm512_fnmadd_ps(n, _mm512_set1_ps(-2.12194440e-4f), r);
-  __m512 y = _mm512_set1_ps(1.9875691500e-4f);
-  y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(1.3981999507e-3f));
-  y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(8.3334519073e-3f));
-  y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(4.1665795894e-2f));
-  y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(1.6666665459e-1f));
-  y = _mm512_fmadd_ps(y, r, _mm512_set1_ps(5.0000001201e-1f));
-  y = _mm512_fmadd_ps(y, _mm512_mul_ps(r, r), _mm512_add_ps(r, _mm512_set1_ps(1.0f)));
-  const __m512i bits = _mm512_slli_epi32(_mm512_add_epi32(_mm512_cvtps_epi32(n), _mm512_set1_epi32(127)), 23);
-  return _mm512_maskz_mul_ps(keep, y, _mm512_castsi512_ps(bits));
-}
 
 inline __mmask16 tail_mask(int64_t count) { return static_cast<__mmask16>((1u << count) - 1u); }
 
@@ -87,13 +68,13 @@ void softmax_avx512(float* x, int64_t n) {
   __m512d acc1 = _mm512_setzero_pd();
   i = 0;
   for (; i + 16 <= n; i += 16) {
-    const __m512 e = exp512(_mm512_sub_ps(_mm512_loadu_ps(x + i), vm));
+    const __m512 e = kernels::exp512_ps(_mm512_sub_ps(_mm512_loadu_ps(x + i), vm));
     _mm512_storeu_ps(x + i, e);
     add_widened(e, acc0, acc1);
   }
   if (i < n) {
     const __mmask16 m = tail_mask(n - i);
-    const __m512 e = _mm512_maskz_mov_ps(m, exp512(_mm512_sub_ps(_mm512_maskz_loadu_ps(m, x + i), vm)));
+    const __m512 e = _mm512_maskz_mov_ps(m, kernels::exp512_ps(_mm512_sub_ps(_mm512_maskz_loadu_ps(m, x + i), vm)));
     _mm512_mask_storeu_ps(x + i, m, e);
     add_widened(e, acc0, acc1);
   }
@@ -107,7 +88,7 @@ void softmax_avx512(float* x, int64_t n) {
 }
 
 inline __m512 swiglu16(__m512 g, __m512 u) {
-  const __m512 denom = _mm512_add_ps(_mm512_set1_ps(1.0f), exp512(_mm512_sub_ps(_mm512_setzero_ps(), g)));
+  const __m512 denom = _mm512_add_ps(_mm512_set1_ps(1.0f), kernels::exp512_ps(_mm512_sub_ps(_mm512_setzero_ps(), g)));
   return _mm512_mul_ps(_mm512_div_ps(g, denom), u);
 }
 

@@ -2,7 +2,7 @@
 // Internal: exp over AVX2 / AVX-512 registers for softmax and the sigmoid-type activations. x = n ln2 + r
 // with |r| <= ln2 / 2 (ln2 split in two for an exact reduction), Cephes' degree-6 polynomial for e^r,
 // 2^n from the exponent bits; about 2 ulp. Arguments above 88 are clamped (e^88 ~ 1.6e38, still finite);
-// below ln(FLT_MIN) the result is 0. Include only from *_avx2.cpp / *_avx512.cpp files.
+// below ln(FLT_MIN), and for NaN, the result is 0. Include only from *_avx2.cpp / *_avx512.cpp files.
 
 #include <immintrin.h>
 
