@@ -9,6 +9,7 @@
 // with the converter.
 
 #include "support/compare.hpp"
+#include "support/dsvl2_prompt.hpp"
 #include "support/dsvl2_text_gguf.hpp"
 #include "support/shared_data.hpp"
 #include "support/temp_dir.hpp"
@@ -17,11 +18,8 @@
 
 #include <gtest/gtest.h>
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
@@ -53,25 +51,15 @@ std::shared_ptr<const LlamaModel> ds_model(const std::string& ckpt, DType type =
   return cache[key] = model;
 }
 
-// golden/README: hidden states within 0.02 of their scale (max |reference|), cosine >= 0.99999.
-void expect_hidden_close(std::span<const float> got, std::span<const float> want, int64_t rows, const std::string& what) {
-  ASSERT_EQ(got.size(), want.size()) << what;
-  float scale = 0;
-  for (float v : want) scale = std::max(scale, std::fabs(v));
-  const auto c = test::compare_rows(got, want, rows);
-  EXPECT_LE(c.max_abs, 0.02 * scale) << what << ": " << test::describe(c) << " scale " << scale;
-  EXPECT_GE(c.min_cosine, 0.99999) << what << ": " << test::describe(c);
-}
-
 struct DsRun {
   std::vector<float> logits;              // [n][n_vocab], every position
   std::vector<std::vector<float>> l_out;  // per block: [n][n_embd]
   int64_t n = 0;
 };
 
-// The golden prompt: ids before the image, the golden image rows, ids after (a text prompt has no image).
-DsRun ds_eval(DecoderSession& s, const std::filesystem::path& dir, int exit_layer, bool with_image) {
-  const auto ids = read_ids_file(dir / "prompt_ids.txt");
+// The golden prompt, with the golden image rows in place of its <image> tokens.
+DsRun ds_eval(DecoderSession& s, const std::filesystem::path& dir, int exit_layer) {
+  const auto prompt = test::dsvl2_prompt(dir);
   DsRun r;
   r.l_out.resize(static_cast<size_t>(exit_layer == 0 ? s.max_depth() : exit_layer));
   const LayerObserver keep = [&](int layer, std::span<const float> residual, int64_t) {
@@ -82,23 +70,10 @@ DsRun ds_eval(DecoderSession& s, const std::filesystem::path& dir, int exit_laye
   req.exit_layer = exit_layer;
   req.logits = LogitsFor::All;
   req.observer = &keep;
-  const auto append = [&](std::vector<float> logits) { r.logits.insert(r.logits.end(), logits.begin(), logits.end()); };
-  if (!with_image) {
-    append(s.eval_tokens(ids, req));
-  } else {
-    // exit_k2_tile336 shares tile336's image: its meta and rows live there.
-    const std::string name = dir.filename().string();
-    const auto image_dir = name.starts_with("exit_k2_") ? dir.parent_path() / name.substr(8) : dir;
-    std::ifstream in(image_dir / "meta.json");
-    const auto meta = nlohmann::json::parse(in);
-    const auto first = meta.at("image_token_positions")[0].get<size_t>();
-    const auto end = meta.at("image_token_positions")[1].get<size_t>();
-    const auto image_rows = read_f32_file(image_dir / "image_rows.f32");
-    append(s.eval_tokens(std::span(ids).subspan(0, first), req));
-    append(s.eval_embeddings(image_rows, static_cast<int64_t>(end - first), req));
-    append(s.eval_tokens(std::span(ids).subspan(end), req));
-  }
-  r.n = static_cast<int64_t>(ids.size());
+  const auto rows = prompt.image_case.empty() ? std::vector<float>{}
+                                              : read_f32_file(dir.parent_path() / prompt.image_case / "image_rows.f32");
+  r.logits = test::eval_dsvl2_prompt(s, prompt, rows, req);
+  r.n = static_cast<int64_t>(prompt.ids.size());
   return r;
 }
 
@@ -122,12 +97,13 @@ TEST_P(DeepseekGolden, TextLogitsAndEveryBlock) {
   auto model = ds_model(GetParam());
   EXPECT_EQ(model->hparams().architecture, GetParam().ends_with("mla") ? "deepseek2" : "deepseek");
   DecoderSession s(model, ds_options());
-  const auto r = ds_eval(s, golden("text"), 0, false);
+  const auto r = ds_eval(s, golden("text"), 0);
   const auto c = test::expect_close(r.logits, read_f32_file(golden("text") / "logits.f32"), r.n, {}, "text logits");
   std::printf("[ info ] %s text: %s\n", GetParam().c_str(), test::describe(c).c_str());
   for (int l = 0; l < model->n_layer(); ++l)
-    expect_hidden_close(r.l_out[static_cast<size_t>(l)], read_f32_file(golden("text") / ("l_out_" + std::to_string(l) + ".f32")),
-                        r.n, "text l_out_" + std::to_string(l));
+    test::expect_close_to_scale(r.l_out[static_cast<size_t>(l)],
+                                read_f32_file(golden("text") / ("l_out_" + std::to_string(l) + ".f32")), r.n,
+                                "text l_out_" + std::to_string(l));
 }
 
 TEST_P(DeepseekGolden, ExitAtTwoIsTheTruncatedModelAndTheLens) {
@@ -135,13 +111,14 @@ TEST_P(DeepseekGolden, ExitAtTwoIsTheTruncatedModelAndTheLens) {
   for (const std::string c : {"exit_k2_text", "exit_k2_tile336"}) {
     DecoderSession s(model, ds_options());
     const bool image = c != "exit_k2_text";
-    const auto r = ds_eval(s, golden(c), 2, image);
+    const auto r = ds_eval(s, golden(c), 2);
     test::expect_close(r.logits, read_f32_file(golden(c) / "logits.f32"), r.n, {}, c + " logits");
     for (int l = 0; l < 2; ++l) {
       const auto want = read_f32_file(golden(c) / ("l_out_" + std::to_string(l) + (image ? "_last8" : "") + ".f32"));
       const auto& got = r.l_out[static_cast<size_t>(l)];
       const auto rows = static_cast<int64_t>(want.size()) / model->n_embd();
-      expect_hidden_close(std::span(got).subspan(got.size() - want.size()), want, rows, c + " l_out_" + std::to_string(l));
+      test::expect_close_to_scale(std::span(got).subspan(got.size() - want.size()), want, rows,
+                                  c + " l_out_" + std::to_string(l));
     }
     if (image) continue;
     // The all-layer lens on the full model: its row for block 1 is the exit-2 head at the last position,
@@ -159,13 +136,14 @@ TEST_P(DeepseekGolden, ImagePromptsWithGoldenRows) {
   auto model = ds_model(GetParam());
   for (const std::string c : {"tile336", "portrait450x1000", "road1280x720"}) {
     DecoderSession s(model, ds_options());
-    const auto r = ds_eval(s, golden(c), 0, true);
+    const auto r = ds_eval(s, golden(c), 0);
     const auto cmp = test::expect_close(r.logits, read_f32_file(golden(c) / "logits.f32"), r.n, {}, c + " logits");
     std::printf("[ info ] %s %s: %s\n", GetParam().c_str(), c.c_str(), test::describe(cmp).c_str());
     for (int l = 0; l < model->n_layer(); ++l) {
       const auto want = read_f32_file(golden(c) / ("l_out_" + std::to_string(l) + "_last8.f32"));
       const auto& got = r.l_out[static_cast<size_t>(l)];
-      expect_hidden_close(std::span(got).subspan(got.size() - want.size()), want, 8, c + " l_out_" + std::to_string(l));
+      test::expect_close_to_scale(std::span(got).subspan(got.size() - want.size()), want, 8,
+                                  c + " l_out_" + std::to_string(l));
     }
   }
 }

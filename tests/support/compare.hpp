@@ -70,6 +70,20 @@ inline Comparison expect_close(std::span<const float> got, std::span<const float
   return c;
 }
 
+// golden/README.md's measure for hidden states, image rows and vision features: max abs within `share`
+// of the reference's scale (its largest |value|) and cosine >= 0.99999 per row. Returns the measures.
+inline Comparison expect_close_to_scale(std::span<const float> got, std::span<const float> want, int64_t rows,
+                                        const std::string& what, double share = 0.02) {
+  EXPECT_EQ(got.size(), want.size()) << what;
+  if (got.size() != want.size()) return {};
+  float scale = 0;
+  for (float v : want) scale = std::max(scale, std::fabs(v));
+  const Comparison c = compare_rows(got, want, rows);
+  EXPECT_LE(c.max_abs, share * scale) << what << ": " << describe(c) << " scale " << scale;
+  EXPECT_GE(c.min_cosine, 0.99999) << what << ": " << describe(c);
+  return c;
+}
+
 // golden/README.md acceptance per weight type of the fixture name ("tiny-llama-q4_k_m" -> quantized).
 inline Tolerance golden_tolerance(const std::string& fixture) {
   if (fixture.ends_with("bf16")) return {0.1, 0.9999, 1.0};
