@@ -163,7 +163,7 @@ void run_run(const VisionArgs& a, const TextArgs& text, const RunArgs& r) {
                "time      image decode %.1f ms, preprocessing %.1f ms, vision %.1f ms, prefill %.1f ms (%lld "
                "positions), decode %.1f ms (%zu tokens, %.1f ms/token)\n",
                a.image.c_str(), e.n_tiles, static_cast<long long>(e.n_rows),
-               e.geometry ? "LLaVA-1.6 anyres" : "LLaVA-1.5", s.max_depth(), model->n_layer(), decode_image_ms,
+               e.layout.c_str(), s.max_depth(), model->n_layer(), decode_image_ms,
                e.preprocess_ms, e.vision_ms, prefill_ms, static_cast<long long>(n_prompt), decode_ms,
                answer.size(), answer.empty() ? 0.0 : decode_ms / static_cast<double>(answer.size()));
 }
@@ -198,7 +198,7 @@ void register_mm_logits(CLI::App& app) {
 }
 
 void register_run(CLI::App& app) {
-  auto* cmd = app.add_subcommand("run", "answer a question about an image (LLaVA), with early exit");
+  auto* cmd = app.add_subcommand("run", "answer a question about an image (LLaVA, DeepSeek-VL2), with early exit");
   auto a = std::make_shared<VisionArgs>();
   auto t = std::make_shared<TextArgs>();
   auto r = std::make_shared<RunArgs>();

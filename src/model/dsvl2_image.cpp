@@ -9,6 +9,8 @@
 #include <navee/model/image_preprocess.hpp>
 #include <navee/model/llava_image.hpp>
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -135,6 +137,7 @@ ImageEmbedding embed_image_dsvl2(const ClipVisionModel& clip, const ImageRGB8& i
   tiling.tile_size = static_cast<int>(hp.image_size);
   const Dsvl2Tiles tiles = dsvl2_tiles(image, tiling, cropping);
   e.n_tiles = static_cast<int>(tiles.tiles.size());
+  e.layout = fmt::format("DeepSeek-VL2, global view + {}x{} local tiles", tiles.canvas.tiles_w, tiles.canvas.tiles_h);
   const ImageNormalization norm{hp.image_mean, hp.image_std};
   const auto tile_floats = static_cast<size_t>(clip.tile_floats());
   std::vector<float> pixels(tile_floats * tiles.tiles.size());

@@ -4,6 +4,8 @@
 #include <navee/model/dsvl2_image.hpp>
 #include <navee/model/llava_image.hpp>
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cstring>
 
@@ -79,8 +81,10 @@ ImageEmbedding embed_image(const ClipVisionModel& clip, const ImageRGB8& image, 
     const auto pinpoints = grid_pinpoints_from_gguf(clip.file(), tile);
     AnyresTiles at = make_anyres_tiles(image, pinpoints, tile, static_cast<int>(hp.patch_size));
     e.geometry = at.geometry;
+    e.layout = fmt::format("LLaVA-1.6 anyres, {} tiles", at.tiles.size());
     tiles = std::move(at.tiles);
   } else {
+    e.layout = "LLaVA-1.5";
     tiles.push_back(preprocess_llava15(image, tile, options.llava15_mode.value_or(llava15_mode_of(clip)), norm));
   }
   e.n_tiles = static_cast<int>(tiles.size());

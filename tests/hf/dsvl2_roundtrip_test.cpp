@@ -102,9 +102,10 @@ TEST_P(Dsvl2Roundtrip, DefaultBf16FileWithinTheBf16Bounds) {
   expect_case("exit_k2_text", 2, false, {0.1, 0.9999, 0.8});
 }
 
-// DISABLED: navee's image rows from the fixture images differ from golden image_rows.f32 by ~12% of their
-// scale (cosine 0.992), although the tiles are byte-exact and the tower features match within 0.05% of
-// theirs (Dsvl2VisionGolden): see issue 10's notes. Enable once the rows match.
+// DISABLED: the golden image prompts' logits were computed from image rows made with 0.5 x (1 + erf(x)) in
+// the projector instead of the reference's GELU (Dsvl2VisionGolden.GoldenRowsUseErfOfXInTheProjector
+// proves it and fails once the golden data is regenerated); navee's rows follow the reference, so these
+// logits cannot match until then. The golden rows through the decoder are checked above.
 TEST_P(Dsvl2Roundtrip, DISABLED_ImagePromptsWithNaveesOwnImageRows) {
   for (const std::string c : {"tile336", "portrait450x1000", "road1280x720"}) expect_case(c, 0, true);
 }

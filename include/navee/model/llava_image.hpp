@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace navee {
@@ -39,6 +40,7 @@ struct ImageEmbedding {
   int64_t n_embd = 0;
   int n_tiles = 0;                          // tiles encoded (base included)
   std::optional<AnyresGeometry> geometry;   // LLaVA-1.6 files only
+  std::string layout;                       // how the rows were made, for reports ("DeepSeek-VL2 4x2 tiles")
   double preprocess_ms = 0;
   double vision_ms = 0;
 };
