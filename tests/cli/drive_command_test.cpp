@@ -106,3 +106,45 @@ TEST_F(DriveCommand, AMissingImageIsNamedBeforeTheDriveStarts) {
 
 }  // namespace
 }  // namespace navee
+
+namespace navee {
+namespace {
+
+// The online runtime on a DeepSeek-VL2 model as `navee convert` writes it (MHA, 4 blocks): the same drive,
+// exits from the table, the deepseek-vl2 template and tiling from the files.
+class DriveDeepseekVl2 : public test::DriveFixture {
+ protected:
+  void SetUp() override {
+    NAVEE_REQUIRE_SHARED("fixtures/models/deepseek-vl2/tiny-dsvl2-mha/model.safetensors");
+    NAVEE_REQUIRE_BINARY();
+    const std::string model = (dir_ / "ds.gguf").string(), mmproj = (dir_ / "ds-mmproj.gguf").string();
+    const auto conv = test::run_navee({"convert", test::shared_path("fixtures/models/deepseek-vl2/tiny-dsvl2-mha").string(),
+                                       "--out", model, "--mmproj-out", mmproj});
+    ASSERT_EQ(conv.exit_code, 0) << conv.out;
+    prepare("t,image,camera,rois\n0,f.png,front,traffic_light_state=150 40 20 50\n6,f.png,front,\n", model, mmproj);
+  }
+};
+
+TEST_F(DriveDeepseekVl2, RunsTheTasksAtTheTablesExits) {
+  const auto r = test::run_navee({"drive", "--map", sample_map().string(), "--route", sample_route().string(),
+                                  "--trajectory", sample_drive().string(), "--frames", (dir_ / "frames.csv").string(),
+                                  "--exit-table", (dir_ / "exits.yaml").string(), "--model", model_, "--mmproj", mmproj_,
+                                  "--out", (dir_ / "out").string(), "--tasks", (test::source_dir() / "config/tasks").string(),
+                                  "--fallbacks", (test::source_dir() / "config/fallbacks.yaml").string(), "--threads", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("traffic_light_state@2 waymo_person@4"), std::string::npos) << r.out;
+  const auto frames = runtime::load_frames_jsonl(dir_ / "out" / "frames.jsonl");
+  ASSERT_EQ(frames.size(), 2U);
+  std::ifstream in(dir_ / "out" / "frames.jsonl");
+  std::string line;
+  std::getline(in, line);
+  const auto first = nlohmann::json::parse(line);
+  EXPECT_EQ(first["context"], "traffic_light_zone");
+  EXPECT_EQ(first["tasks"][0]["task"], "traffic_light_state");
+  EXPECT_EQ(first["tasks"][0]["exit_layer"], 2);
+  EXPECT_EQ(first["tasks"][1]["exit_layer"], 4);
+  EXPECT_TRUE(first["full_depth_total_ms"].is_number()) << "the baseline ran";
+}
+
+}  // namespace
+}  // namespace navee

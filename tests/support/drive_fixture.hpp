@@ -19,12 +19,13 @@ namespace navee::test {
 class DriveFixture : public ::testing::Test {
  protected:
   // Writes dir_/exits.yaml and dir_/f.png, and dir_/frames.csv with `frames_csv` (paths relative to it).
-  void prepare(const std::string& frames_csv) {
+  // The table is for the tiny LLaVA fixtures, or for `model` + `mmproj` when given (the caller has made them).
+  void prepare(const std::string& frames_csv, const std::string& model = "", const std::string& mmproj = "") {
     for (const char* f : {kTextModel, kMmproj15, "fixtures/images/tile336.png"})
       if (!std::filesystem::exists(shared_path(f)))
         GTEST_SKIP() << "shared data not found: " << shared_path(f) << " (clone ../shared beside the project)";
-    model_ = shared_path(kTextModel).string();
-    mmproj_ = shared_path(kMmproj15).string();
+    model_ = model.empty() ? shared_path(kTextModel).string() : model;
+    mmproj_ = mmproj.empty() ? shared_path(kMmproj15).string() : mmproj;
     ExitTable t;
     t.model = identify_model_files(model_, *LlamaModel::load(model_), mmproj_);
     t.tasks = {{"traffic_light_state", 2, "paper"}, {"waymo_person", 4, "paper"}};
