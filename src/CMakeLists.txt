@@ -56,7 +56,8 @@ if(NOT NAVEE_KERNELS_ONLY)
   find_package(nlohmann_json REQUIRED)
   # Hugging Face input: safetensors (single and sharded), config.json and tokenizer.json -> GGUF (navee convert).
   navee_module(navee_hf hf)
-  target_link_libraries(navee_hf PUBLIC navee_gguf PRIVATE nlohmann_json::nlohmann_json)
+  # navee_model (private): the GPT-2 byte alphabet and the seeded generator of the random checkpoints.
+  target_link_libraries(navee_hf PUBLIC navee_gguf PRIVATE navee_model nlohmann_json::nlohmann_json)
   navee_module(navee_nav nav)
   target_link_libraries(navee_nav PUBLIC navee_core PRIVATE pugixml::pugixml ${GeographicLib_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json)
   target_include_directories(navee_nav PRIVATE ${GeographicLib_INCLUDE_DIRS})

@@ -10,6 +10,7 @@ endfunction()
 
 navee_tool(navee_random_llama navee-random-llama make_random_llama.cpp)
 navee_tool(navee_random_mmproj navee-random-mmproj make_random_mmproj.cpp)
+navee_tool(navee_random_dsvl2 navee-random-dsvl2 make_random_dsvl2.cpp)
 # The scene generator as a library: navee-demo-scenes, navee-demo-drive and the trainer of the embedded
 # model (issue 11) link it; it needs navee's core only (tools/demo_generate.hpp is its API).
 add_library(navee_demo_scene STATIC demo_scene.cpp demo_objects.cpp demo_generate.cpp demo_drive_scene.cpp)
