@@ -7,7 +7,7 @@ CMAKE_FLAGS ?=
 SHARED ?= $(abspath ../shared)
 BUILD := build
 
-.PHONY: all build demo test test-unit test-sanitize test-arm64 bench bench-peer clean
+.PHONY: all build demo test test-unit test-sanitize test-arm64 bench bench-peer bench-dsvl2 clean
 
 all: build
 
@@ -59,6 +59,13 @@ bench: build
 BENCH_PEER_ARGS ?=
 bench-peer: build
 	NAVEE_SHARED_DIR=$(SHARED) scripts/bench-peer $(BUILD) $(BENCH_PEER_ARGS)
+
+# DeepSeek-VL2 at the real Tiny shape (random weights, 6.7 GB folder cached in ~/.cache/navee): converted
+# by navee convert, then tokens/s, vision per tile and latency per exit layer (docs/bench.md);
+# e.g. BENCH_DSVL2_ARGS="--types q8_0,bf16" or "--preset vl2-small".
+BENCH_DSVL2_ARGS ?=
+bench-dsvl2: build
+	NAVEE_SHARED_DIR=$(SHARED) scripts/bench-dsvl2 $(BUILD) $(BENCH_DSVL2_ARGS)
 
 clean:
 	rm -rf build build-sanitize build-arm64

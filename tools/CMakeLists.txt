@@ -41,7 +41,7 @@ if(TARGET navee_dds)
 endif()
 # What `make demo` builds (scripts/demo runs these and nothing else): not the tests, not the benchmarks.
 add_custom_target(navee_demo_programs)
-add_dependencies(navee_demo_programs navee_cli navee_random_llama navee_demo_scenes navee_demo_drive navee_drive_bag)
+add_dependencies(navee_demo_programs navee_cli navee_random_llama navee_random_dsvl2 navee_demo_scenes navee_demo_drive navee_drive_bag)
 if(TARGET navee_ros_play)
   add_dependencies(navee_demo_programs navee_ros_play)
 endif()

@@ -33,6 +33,7 @@ std::array<float, 3> rgb(const gguf::Reader& f, const std::string& key) {
 void read_deepseek_vl2(const gguf::Reader& f, ClipHparams& hp) {
   hp.projector = ClipProjector::DeepseekVl2;
   hp.class_embd = false;
+  hp.activation = ClipActivation::GeluTanh;
   const std::string p = "clip.vision.deepseek_vl2.";
   if (const auto v = f.get_string(p + "tile_tag"); v && *v != "2D")
     fail("{}: metadata '{}tile_tag' is '{}': navee supports only '2D'", f.display_name(), p, *v);

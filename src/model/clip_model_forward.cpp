@@ -15,15 +15,15 @@
 #include <navee/kernels/ops_vision.hpp>
 #include <navee/model/clip_model.hpp>
 
+#include "model/clip_ops.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
 namespace navee {
 
-namespace {
-
-constexpr int64_t kRowGrain = 16;
+namespace clip_detail {
 
 // y = x . W^T + b over n rows.
 void apply_linear(const ClipLinear& l, const float* x, int64_t n, float* y, ThreadPool& pool) {
@@ -51,11 +51,94 @@ void apply_activation(ClipActivation act, float* x, int64_t n, int64_t width, Th
       case ClipActivation::QuickGelu: quick_gelu(p, count, p); break;
       case ClipActivation::Gelu: gelu(p, count, p); break;
       case ClipActivation::Silu: silu(p, count, p); break;
+      case ClipActivation::GeluTanh: gelu_tanh(p, count, p); break;
     }
   });
 }
 
-}  // namespace
+}  // namespace clip_detail
+
+using clip_detail::apply_activation;
+using clip_detail::apply_linear;
+using clip_detail::apply_norm;
+using clip_detail::kRowGrain;
+
+std::vector<float> ClipVisionModel::embed_patches(std::span<const float> pixels, int64_t n_tiles, ThreadPool& pool) const {
+  const ClipHparams& hp = hp_;
+  const int64_t e = hp.n_embd, ps = hp.patch_size, side = hp.patches_per_side(), n_patch = hp.n_patches();
+  const int64_t n_pos = hp.n_positions(), img = hp.image_size, patch_len = 3 * ps * ps;
+  const int64_t first = hp.class_embd ? 1 : 0;  // the CLS row
+  std::vector<float> x(static_cast<size_t>(n_tiles * n_pos * e));
+  // Patch embedding as a matrix product: each patch unrolled channel, y, x like ggml's conv kernel; pixels
+  // past the last whole patch are not read (SigLIP-384/14).
+  std::vector<float> patches(static_cast<size_t>(n_patch * patch_len));
+  for (int64_t t = 0; t < n_tiles; ++t) {
+    const float* tile = pixels.data() + t * tile_floats();
+    pool.parallel_for(n_patch, kRowGrain, [&](int64_t begin, int64_t end) {
+      for (int64_t p = begin; p < end; ++p) {
+        const int64_t y0 = (p / side) * ps;
+        const int64_t x0 = (p % side) * ps;
+        float* dst = patches.data() + p * patch_len;
+        for (int64_t c = 0; c < 3; ++c)
+          for (int64_t ky = 0; ky < ps; ++ky, dst += ps)
+            std::memcpy(dst, tile + (c * img + y0 + ky) * img + x0, static_cast<size_t>(ps) * sizeof(float));
+      }
+    });
+    float* rows = x.data() + (t * n_pos + first) * e;
+    gemm(patch_embd_, patches.data(), n_patch, rows, e, pool);
+    if (patch_bias_.n > 0) add_bias(rows, patch_bias_.data, n_patch, e);
+  }
+  // CLS first, at position 0 (the reference model's order), then position embeddings on every row.
+  std::vector<float> pos_row(static_cast<size_t>(e));
+  for (int64_t i = 0; i < n_pos; ++i) {
+    weight_row(position_embd_, i, pos_row.data());
+    for (int64_t t = 0; t < n_tiles; ++t) {
+      float* row = x.data() + (t * n_pos + i) * e;
+      if (i < first) std::copy_n(class_embd_.data, e, row);
+      add(row, pos_row.data(), e, row);
+    }
+  }
+  if (pre_ln_.w.n > 0) apply_norm(pre_ln_, x.data(), n_tiles * n_pos, e, hp.eps, x.data(), pool);
+  return x;
+}
+
+void ClipVisionModel::run_blocks(std::vector<float>& x, int64_t n_tiles, int n_blocks,
+                                 const std::function<void(int)>& after_block, ThreadPool& pool) const {
+  const ClipHparams& hp = hp_;
+  const int64_t e = hp.n_embd, n_pos = hp.n_positions(), n_rows = n_tiles * n_pos;
+  std::vector<float> h(static_cast<size_t>(n_rows * e));
+  std::vector<float> q(h.size()), k(h.size()), v(h.size()), attn(h.size());
+  std::vector<float> ff(static_cast<size_t>(n_rows * hp.n_ff));
+  AttentionShape shape;
+  shape.n_q = n_pos;
+  shape.pos0 = 0;
+  shape.n_kv = n_pos;
+  shape.n_heads = hp.n_head;
+  shape.n_kv_heads = hp.n_head;
+  shape.head_dim = hp.head_dim;
+  shape.scale = 1.0f / std::sqrt(static_cast<float>(hp.head_dim));
+  shape.causal = false;
+  for (int l = 0; l < n_blocks; ++l) {
+    const ClipBlock& b = blocks_[static_cast<size_t>(l)];
+    apply_norm(b.ln1, x.data(), n_rows, e, hp.eps, h.data(), pool);
+    apply_linear(b.q, h.data(), n_rows, q.data(), pool);
+    apply_linear(b.k, h.data(), n_rows, k.data(), pool);
+    apply_linear(b.v, h.data(), n_rows, v.data(), pool);
+    for (int64_t t = 0; t < n_tiles; ++t) {
+      const int64_t off = t * n_pos * e;
+      attention_tiled(q.data() + off, k.data() + off, v.data() + off, attn.data() + off, shape, pool);
+    }
+    apply_linear(b.out, attn.data(), n_rows, h.data(), pool);
+    add(x.data(), h.data(), n_rows * e, x.data());
+
+    apply_norm(b.ln2, x.data(), n_rows, e, hp.eps, h.data(), pool);
+    apply_linear(b.fc1, h.data(), n_rows, ff.data(), pool);
+    apply_activation(hp.activation, ff.data(), n_rows, hp.n_ff, pool);
+    apply_linear(b.fc2, ff.data(), n_rows, h.data(), pool);
+    add(x.data(), h.data(), n_rows * e, x.data());
+    if (after_block) after_block(l + 1);
+  }
+}
 
 std::vector<float> ClipVisionModel::encode(std::span<const float> pixels, int64_t n_tiles, ThreadPool& pool) const {
   if (n_tiles < 0) fail("clip encode: n_tiles {} is negative", n_tiles);
@@ -69,12 +152,9 @@ void ClipVisionModel::encode(std::span<const float> pixels, int64_t n_tiles, std
   if (hp_.projector == ClipProjector::DeepseekVl2) return encode_siglip(pixels, n_tiles, out, nullptr, pool);
   const ClipHparams& hp = hp_;
   const int64_t e = hp.n_embd;
-  const int64_t ps = hp.patch_size;
-  const int64_t side = hp.patches_per_side();
   const int64_t n_patch = hp.n_patches();
   const int64_t n_pos = hp.n_positions();
   const int64_t img = hp.image_size;
-  const int64_t patch_len = 3 * ps * ps;
   if (n_tiles < 0) fail("clip encode: n_tiles {} is negative", n_tiles);
   if (static_cast<int64_t>(pixels.size()) != n_tiles * tile_floats())
     fail("clip encode: {} pixel values for {} tiles of [3][{}][{}], expected {}", pixels.size(), n_tiles, img, img,
@@ -83,40 +163,7 @@ void ClipVisionModel::encode(std::span<const float> pixels, int64_t n_tiles, std
     fail("clip encode: output holds {} values, expected {} tiles x {} tokens x {}", out.size(), n_tiles, n_patch,
          n_out_);
   if (n_tiles == 0) return;
-  const int64_t n_rows = n_tiles * n_pos;
-
-  // Patch embedding as a matrix product: each patch unrolled channel, y, x like ggml's conv kernel.
-  std::vector<float> x(static_cast<size_t>(n_rows * e));
-  {
-    std::vector<float> patches(static_cast<size_t>(n_patch * patch_len));
-    for (int64_t t = 0; t < n_tiles; ++t) {
-      const float* tile = pixels.data() + t * tile_floats();
-      pool.parallel_for(n_patch, kRowGrain, [&](int64_t begin, int64_t end) {
-        for (int64_t p = begin; p < end; ++p) {
-          const int64_t y0 = (p / side) * ps;
-          const int64_t x0 = (p % side) * ps;
-          float* dst = patches.data() + p * patch_len;
-          for (int64_t c = 0; c < 3; ++c)
-            for (int64_t ky = 0; ky < ps; ++ky, dst += ps)
-              std::memcpy(dst, tile + (c * img + y0 + ky) * img + x0, static_cast<size_t>(ps) * sizeof(float));
-        }
-      });
-      float* rows = x.data() + (t * n_pos + 1) * e;
-      gemm(patch_embd_, patches.data(), n_patch, rows, e, pool);
-      if (patch_bias_.n > 0) add_bias(rows, patch_bias_.data, n_patch, e);
-    }
-  }
-  // CLS first, at position 0 (the reference model's order), then position embeddings on every row.
-  std::vector<float> pos_row(static_cast<size_t>(e));
-  for (int64_t i = 0; i < n_pos; ++i) {
-    weight_row(position_embd_, i, pos_row.data());
-    for (int64_t t = 0; t < n_tiles; ++t) {
-      float* row = x.data() + (t * n_pos + i) * e;
-      if (i == 0) std::copy_n(class_embd_.data, e, row);
-      add(row, pos_row.data(), e, row);
-    }
-  }
-  if (pre_ln_.w.n > 0) apply_norm(pre_ln_, x.data(), n_rows, e, hp.eps, x.data(), pool);
+  std::vector<float> x = embed_patches(pixels, n_tiles, pool);
 
   // Features: patch rows of each feature layer side by side.
   const int64_t n_fl = static_cast<int64_t>(hp.feature_layers.size());
@@ -140,38 +187,7 @@ void ClipVisionModel::encode(std::span<const float> pixels, int64_t n_tiles, std
   };
   collect(0);
 
-  std::vector<float> h(static_cast<size_t>(n_rows * e));
-  std::vector<float> q(h.size()), k(h.size()), v(h.size()), attn(h.size());
-  std::vector<float> ff(static_cast<size_t>(n_rows * hp.n_ff));
-  AttentionShape shape;
-  shape.n_q = n_pos;
-  shape.pos0 = 0;
-  shape.n_kv = n_pos;
-  shape.n_heads = hp.n_head;
-  shape.n_kv_heads = hp.n_head;
-  shape.head_dim = hp.head_dim;
-  shape.scale = 1.0f / std::sqrt(static_cast<float>(hp.head_dim));
-  shape.causal = false;
-  for (int l = 0; l < hp.blocks_to_run(); ++l) {
-    const ClipBlock& b = blocks_[static_cast<size_t>(l)];
-    apply_norm(b.ln1, x.data(), n_rows, e, hp.eps, h.data(), pool);
-    apply_linear(b.q, h.data(), n_rows, q.data(), pool);
-    apply_linear(b.k, h.data(), n_rows, k.data(), pool);
-    apply_linear(b.v, h.data(), n_rows, v.data(), pool);
-    for (int64_t t = 0; t < n_tiles; ++t) {
-      const int64_t off = t * n_pos * e;
-      attention_tiled(q.data() + off, k.data() + off, v.data() + off, attn.data() + off, shape, pool);
-    }
-    apply_linear(b.out, attn.data(), n_rows, h.data(), pool);
-    add(x.data(), h.data(), n_rows * e, x.data());
-
-    apply_norm(b.ln2, x.data(), n_rows, e, hp.eps, h.data(), pool);
-    apply_linear(b.fc1, h.data(), n_rows, ff.data(), pool);
-    apply_activation(hp.activation, ff.data(), n_rows, hp.n_ff, pool);
-    apply_linear(b.fc2, ff.data(), n_rows, h.data(), pool);
-    add(x.data(), h.data(), n_rows * e, x.data());
-    collect(l + 1);
-  }
+  run_blocks(x, n_tiles, hp.blocks_to_run(), collect, pool);
 
   // Projector (the reference model's GELU is exact: erf).
   const int64_t n_feat_rows = n_tiles * n_patch;

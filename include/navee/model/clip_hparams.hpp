@@ -13,9 +13,10 @@ class Reader;
 
 namespace navee {
 
-enum class ClipActivation { QuickGelu, Gelu, Silu };  // clip.use_gelu / clip.use_silu; neither: quick-GELU
-// clip.projector_type "mlp" / "mlp_norm" / "deepseek-vl2" (SigLIP tower, 2x2 unfold + MLP; its tower's
-// GELU is the tanh approximation whatever `activation` says: docs/deepseek-vl2.md).
+// clip.use_gelu / clip.use_silu; neither: quick-GELU. A deepseek-vl2 mmproj's SigLIP tower uses the tanh
+// approximation (timm's GELU(approximate='tanh'): docs/deepseek-vl2.md), whatever the keys say.
+enum class ClipActivation { QuickGelu, Gelu, Silu, GeluTanh };
+// clip.projector_type "mlp" / "mlp_norm" / "deepseek-vl2" (SigLIP tower, 2x2 unfold + MLP).
 enum class ClipProjector { Mlp, MlpNorm, DeepseekVl2 };
 
 // DeepSeek-VL2's dynamic tiling (clip.vision.deepseek_vl2.*): the canvases a local view may take, the

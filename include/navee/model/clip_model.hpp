@@ -12,6 +12,7 @@
 #include <navee/model/llama_model.hpp>  // NormWeight: a 1-D f32 vector (norm scales, biases)
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -70,6 +71,13 @@ class ClipVisionModel {
   // The deepseek-vl2 forward (siglip_forward.cpp); tower_out receives the tower features when set.
   void encode_siglip(std::span<const float> pixels, int64_t n_tiles, std::span<float> out,
                      std::vector<float>* tower_out, ThreadPool& pool) const;
+  // The ViT trunk both towers share (clip_model_forward.cpp). embed_patches: the tiles' patch rows (the
+  // conv as one product), CLS first where the tower has one, position embeddings, pre-LN where present:
+  // [n_tiles][n_positions][n_embd]. run_blocks: blocks 0 .. n_blocks-1 on those rows in place (products
+  // on every tile's rows at once, attention per tile), after_block(l) after block l-1 (l = 1 .. n_blocks).
+  std::vector<float> embed_patches(std::span<const float> pixels, int64_t n_tiles, ThreadPool& pool) const;
+  void run_blocks(std::vector<float>& x, int64_t n_tiles, int n_blocks, const std::function<void(int)>& after_block,
+                  ThreadPool& pool) const;
 
   std::shared_ptr<const gguf::Reader> file_;
   ClipHparams hp_;
