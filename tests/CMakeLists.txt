@@ -65,7 +65,10 @@ if(NOT NAVEE_KERNELS_ONLY)
   navee_test_area(quant LIBS navee_gguf LABELS "parser;kernels" UNITY)
   navee_test_area(model LIBS navee_model UNITY)
   navee_test_area(nav LIBS navee_nav LABELS parser UNITY)
-  navee_test_area(hf LIBS navee_hf navee_model navee_io LABELS parser UNITY)  # safetensors, config/tokenizer.json, convert, and the DeepSeek-VL2 path on converted files
+  navee_test_area(hf LIBS navee_hf navee_model LABELS parser UNITY)  # safetensors, config/tokenizer.json, convert
+  # The DeepSeek-VL2 path on converted files (vision and decoder against the golden data, random
+  # checkpoints): model numerics rather than input parsing, so not in the sanitizer build.
+  navee_test_area(dsvl2 LIBS navee_hf navee_model navee_io UNITY)
   navee_test_area(io LIBS navee_io LABELS parser UNITY)
   navee_test_area(vision LIBS navee_model navee_io UNITY)
   navee_test_area(ee LIBS navee_ee UNITY)

@@ -36,19 +36,22 @@ void attention_tiled(const float* q, const float* k, const float* v, float* out,
 namespace kernels {
 
 bool attention_tiled_fits(const GemmKernels& k, const AttentionShape& s) {
-  return !s.causal && s.head_dim > 0 && s.head_dim % k.nr == 0 && kTile % k.nr == 0;
+  return !s.causal && s.head_dim > 0 && kTile % k.nr == 0;
 }
 
 void attention_tiled_with(const GemmKernels& kn, const float* q, const float* k, const float* v, float* out,
                           const AttentionShape& s, ThreadPool& pool) {
   if (!attention_tiled_fits(kn, s))
-    fail("attention_tiled: causal {} / head_dim {}: needs full attention and head_dim a multiple of {}", s.causal,
-         s.head_dim, kn.nr);
+    fail("attention_tiled: causal {} / head_dim {}: needs full attention and a positive head_dim", s.causal,
+         s.head_dim);
   if (s.n_q < 0 || s.n_kv <= 0 || s.n_heads <= 0 || s.n_kv_heads <= 0 || s.n_heads % s.n_kv_heads != 0)
     fail("attention_tiled: n_q {}, n_kv {}, n_heads {}, n_kv_heads {}: need n_kv > 0 and heads a multiple of kv heads",
          s.n_q, s.n_kv, s.n_heads, s.n_kv_heads);
   if (s.n_q == 0) return;
   const int64_t hd = s.head_dim, mr = kn.mr, nr = kn.nr;
+  // The output columns go nr at a time: a head_dim that is not a multiple of nr (SigLIP's 72) gets its last
+  // columns through a zero-padded copy of V's tail, and the running output rows are hd_pad wide.
+  const int64_t hd_full = hd / nr * nr, hd_pad = (hd + nr - 1) / nr * nr;
   const int64_t q_stride = s.n_heads * hd, kv_stride = s.n_kv_heads * hd;
   const int64_t group = s.n_heads / s.n_kv_heads;
   const int64_t panels = std::max<int64_t>(1, kQueryRows / mr);
@@ -64,7 +67,8 @@ void attention_tiled_with(const GemmKernels& kn, const float* q, const float* k,
   pool.parallel_for(s.n_heads * chunks, 1, [&](int64_t begin, int64_t end) {
     std::vector<float> qp(static_cast<size_t>(block * hd)), kt(static_cast<size_t>(n_tiles * kTile * hd));
     std::vector<float> sc(static_cast<size_t>(block * kTile)), p(static_cast<size_t>(block * kTile));
-    std::vector<float> o(static_cast<size_t>(block * hd)), m(static_cast<size_t>(block)),
+    std::vector<float> vt(hd_full < hd ? static_cast<size_t>(kTile * nr) : 0);
+    std::vector<float> o(static_cast<size_t>(block * hd_pad)), m(static_cast<size_t>(block)),
         l(static_cast<size_t>(block)), alpha(static_cast<size_t>(block));
     for (int64_t item = begin; item < end; ++item) {
       const int64_t h = item / chunks, chunk = item % chunks;
@@ -99,18 +103,26 @@ void attention_tiled_with(const GemmKernels& kn, const float* q, const float* k,
           kn.online_softmax(sc.data(), kTile, static_cast<int>(block), nj, kTile, s.scale, m.data(), l.data(),
                             alpha.data(), p.data());
           for (int64_t i = 0; i < block; ++i) {
-            float* row = o.data() + i * hd;
+            float* row = o.data() + i * hd_pad;
             const float a = alpha[static_cast<size_t>(i)];
-            for (int64_t d = 0; d < hd; ++d) row[d] *= a;
+            for (int64_t d = 0; d < hd_pad; ++d) row[d] *= a;
           }
           for (int64_t pi = 0; pi < panels; ++pi)
-            for (int64_t d0 = 0; d0 < hd; d0 += nr)
+            for (int64_t d0 = 0; d0 < hd_full; d0 += nr)
               kn.micro(nj, p.data() + pi * kTile * mr, vh + j0 * kv_stride + d0, kv_stride,
-                       o.data() + pi * mr * hd + d0, hd, true);
+                       o.data() + pi * mr * hd_pad + d0, hd_pad, true);
+          if (hd_full < hd) {
+            std::fill(vt.begin(), vt.end(), 0.0f);
+            for (int64_t j = 0; j < nj; ++j)
+              std::copy_n(vh + (j0 + j) * kv_stride + hd_full, hd - hd_full, vt.data() + j * nr);
+            for (int64_t pi = 0; pi < panels; ++pi)
+              kn.micro(nj, p.data() + pi * kTile * mr, vt.data(), nr, o.data() + pi * mr * hd_pad + hd_full, hd_pad,
+                       true);
+          }
         }
         for (int64_t i = 0; i < nq; ++i) {
           const float inv = 1.0f / l[static_cast<size_t>(i)];
-          const float* row = o.data() + i * hd;
+          const float* row = o.data() + i * hd_pad;
           float* dst = out + (q0 + i) * q_stride + h * hd;
           for (int64_t d = 0; d < hd; ++d) dst[d] = row[d] * inv;
         }

@@ -4,6 +4,7 @@
 // deepseek-vl2 template taken from the model's metadata, and `navee profile` / `select` / `run --exit-table`.
 
 #include "support/compare.hpp"
+#include "support/param_names.hpp"
 #include "support/profiling_fixture.hpp"
 #include "support/run_command.hpp"
 #include "support/shared_data.hpp"
@@ -133,11 +134,7 @@ TEST_P(CliDsvl2, ProfileSelectAndRunAtTheSelectedExit) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Checkpoints, CliDsvl2, ::testing::Values("tiny-dsvl2-mha", "tiny-dsvl2-mla"),
-                         [](const auto& info) {
-                           std::string s = info.param;
-                           std::replace(s.begin(), s.end(), '-', '_');
-                           return s;
-                         });
+                         test::name_param);
 
 }  // namespace
 }  // namespace navee

@@ -80,8 +80,9 @@ TEST(AttentionTiled, EveryPathMatchesDirectSoftmax) {
     int64_t n;
     int heads, kv_heads, hd;
   };
-  // 70 and 131 positions: partial 64-position tiles and partial query blocks; 4 heads over 2 KV heads.
-  for (const Case c : {Case{70, 2, 2, 64}, Case{131, 4, 2, 32}, Case{5, 1, 1, 64}}) {
+  // 70 and 131 positions: partial 64-position tiles and partial query blocks; 4 heads over 2 KV heads;
+  // head_dim 72 (SigLIP-so400m) and 40: output columns past the last whole micro-tile.
+  for (const Case c : {Case{70, 2, 2, 64}, Case{131, 4, 2, 32}, Case{5, 1, 1, 64}, Case{93, 3, 3, 72}, Case{40, 2, 1, 40}}) {
     const AttentionShape s = full_shape(c.n, c.heads, c.kv_heads, c.hd);
     const size_t nq = size_t(c.n * c.heads * c.hd), nk = size_t(c.n * c.kv_heads * c.hd);
     auto q = tiled_test_floats(nq, 1, 1.0f), k = tiled_test_floats(nk, 2, 1.0f), v = tiled_test_floats(nk, 3, 1.0f);
@@ -92,7 +93,7 @@ TEST(AttentionTiled, EveryPathMatchesDirectSoftmax) {
     }
     const auto want = direct_attention(q, k, v, s);
     for (const auto& [name, kn] : paths) {
-      if (!kernels::attention_tiled_fits(kn, s)) continue;
+      ASSERT_TRUE(kernels::attention_tiled_fits(kn, s)) << name << " head_dim " << c.hd;
       std::vector<float> got(nq, -7.0f);
       kernels::attention_tiled_with(kn, q.data(), k.data(), v.data(), got.data(), s, pool);
       for (size_t i = 0; i < nq; ++i)

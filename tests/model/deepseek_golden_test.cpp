@@ -11,6 +11,7 @@
 #include "support/compare.hpp"
 #include "support/dsvl2_prompt.hpp"
 #include "support/dsvl2_text_gguf.hpp"
+#include "support/param_names.hpp"
 #include "support/shared_data.hpp"
 #include "support/temp_dir.hpp"
 
@@ -170,11 +171,7 @@ TEST_P(DeepseekGolden, DecodingThroughTheCacheMatchesOneBatch) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Checkpoints, DeepseekGolden, ::testing::Values("tiny-dsvl2-mha", "tiny-dsvl2-mla"),
-                         [](const auto& info) {
-                           std::string s = info.param;
-                           std::replace(s.begin(), s.end(), '-', '_');
-                           return s;
-                         });
+                         test::name_param);
 
 }  // namespace
 }  // namespace navee

@@ -8,6 +8,7 @@
 #include "support/compare.hpp"
 #include "support/dsvl2_converted.hpp"
 #include "support/dsvl2_prompt.hpp"
+#include "support/param_names.hpp"
 #include "support/shared_data.hpp"
 
 #include <navee/io/image_decode.hpp>
@@ -111,11 +112,7 @@ TEST_P(Dsvl2Roundtrip, DISABLED_ImagePromptsWithNaveesOwnImageRows) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Checkpoints, Dsvl2Roundtrip, ::testing::Values("tiny-dsvl2-mha", "tiny-dsvl2-mla"),
-                         [](const auto& info) {
-                           std::string s = info.param;
-                           std::replace(s.begin(), s.end(), '-', '_');
-                           return s;
-                         });
+                         test::name_param);
 
 }  // namespace
 }  // namespace navee

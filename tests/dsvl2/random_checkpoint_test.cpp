@@ -5,6 +5,7 @@
 
 #include "support/temp_dir.hpp"
 
+#include <navee/core/error.hpp>
 #include <navee/core/file_io.hpp>
 #include <navee/hf/convert.hpp>
 #include <navee/hf/random_checkpoint.hpp>
