@@ -33,8 +33,9 @@ test-unit: build
 # UndefinedBehaviorSanitizer, and a short libFuzzer run of every fuzz target (same instrumentation).
 SANITIZE_TARGETS := navee_tests_parser_kernels navee_fuzz_all
 # Line tables are all a sanitizer report needs for file:line stacks; full debug info (-g) made the clang
-# build about a fifth slower for nothing the tests or fuzzers print.
-SANITIZE_CXX_FLAGS := -O2 -gline-tables-only -DNDEBUG
+# build about a fifth slower for nothing the tests or fuzzers print. -O1, as AddressSanitizer's docs
+# recommend: the build is the CI's second-longest step, the sanitized tests run for under a minute.
+SANITIZE_CXX_FLAGS := -O1 -gline-tables-only -DNDEBUG
 SANITIZE_AREAS := ^(core|kernels|gguf|quant|nav|io|ros|hf)$$
 test-sanitize:
 	CC=clang CXX=clang++ cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNAVEE_WERROR=ON \
