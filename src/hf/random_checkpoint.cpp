@@ -37,6 +37,13 @@ constexpr const char* kBos = "<｜begin▁of▁sentence｜>";
 constexpr const char* kEos = "<｜end▁of▁sentence｜>";
 constexpr const char* kPad = "<｜▁pad▁｜>";
 
+// The candidates as config.json and processor_config.json both list them: [[width, height], ...].
+ordered_json candidates_json() {
+  ordered_json out = ordered_json::array();
+  for (const auto& c : kCandidates) out.push_back({c[0], c[1]});
+  return out;
+}
+
 int64_t random_vision_ff(const RandomDsvl2Spec& s) { return static_cast<int64_t>(static_cast<double>(s.vision_width) * s.mlp_ratio); }
 
 // Every tensor of the folder, in the reference's state_dict order, with how its values are drawn.
@@ -166,9 +173,7 @@ ordered_json dsvl2_config_json(const RandomDsvl2Spec& s) {
     lang["qk_rope_head_dim"] = 0;
     lang["v_head_dim"] = 0;
   }
-  ordered_json candidates = ordered_json::array();
-  for (const auto& c : kCandidates) candidates.push_back({c[0], c[1]});
-  return {{"candidate_resolutions", candidates},
+  return {{"candidate_resolutions", candidates_json()},
           {"global_view_pos", "head"},
           {"language_config", lang},
           {"model_type", "deepseek_vl_v2"},
@@ -279,9 +284,7 @@ void write_random_dsvl2_folder(const std::filesystem::path& dir, const RandomDsv
   const ordered_json special = {{"bos_token", kBos}, {"eos_token", kEos}, {"pad_token", kPad},
                                 {"additional_special_tokens", kSpecialAfterBytes}};
   write_text_file_atomically(dir / "special_tokens_map.json", special.dump(1) + "\n");
-  ordered_json candidates = ordered_json::array();
-  for (const auto& c : kCandidates) candidates.push_back({c[0], c[1]});
-  const ordered_json processor = {{"candidate_resolutions", candidates}, {"downsample_ratio", 2},
+  const ordered_json processor = {{"candidate_resolutions", candidates_json()}, {"downsample_ratio", 2},
                                   {"image_mean", {0.5, 0.5, 0.5}},      {"image_std", {0.5, 0.5, 0.5}},
                                   {"image_token", "<image>"},           {"normalize", true},
                                   {"pad_token", kPad},                  {"patch_size", 14},
