@@ -10,6 +10,7 @@
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "session_util.hpp"
 
 #include <navee/core/error.hpp>
 #include <navee/core/thread_pool.hpp>
@@ -41,7 +42,7 @@ namespace navee::cli {
 namespace bench_command {
 
 struct BenchArgs {
-  std::string model, mmproj, jsonl_out;
+  std::string model, mmproj, jsonl_out, vision_precision;
   std::vector<int> n_prompt{512};
   std::vector<int> n_gen{128};
   std::vector<int> threads;
@@ -310,10 +311,13 @@ void run(const BenchArgs& a) {
 
   uint64_t mmproj_bytes = 0;
   if (!a.mmproj.empty()) {
-    const auto clip = ClipVisionModel::load(a.mmproj);
+    const GemmPrecision precision = parse_vision_precision(a.vision_precision);
+    const auto clip = ClipVisionModel::load(a.mmproj, precision);
     mmproj_bytes = std::filesystem::file_size(a.mmproj);
     if (a.model.empty()) print_table_header();
-    const std::string backend = fmt::format("CPU {}", isa_name(active_isa()));
+    // "bf16" only where the products really run on bf16 pairs (elsewhere the mode runs the exact path).
+    const bool pairs = gemm_runs_bf16(clip->block(0).fc1.w.type, precision);
+    const std::string backend = fmt::format("CPU {}{}", isa_name(active_isa()), pairs ? " bf16" : "");
     const double gflop = clip_tile_gflop(*clip);
     for (const int t : threads) {
       const TestResult r = time_vision(*clip, t, a.repeats);
@@ -323,6 +327,7 @@ void run(const BenchArgs& a) {
       std::fflush(stdout);
       nlohmann::json j = result_json("vision_ms", r);
       j["gflop_per_tile"] = gflop;
+      j["vision_precision"] = pairs ? "bf16" : "exact";
       records.push_back(j);
     }
   }
@@ -355,6 +360,7 @@ void register_bench(CLI::App& app) {
   auto a = std::make_shared<BenchArgs>();
   cmd->add_option("--model,-m", a->model, "GGUF model file (pp and tg tests)");
   cmd->add_option("--mmproj", a->mmproj, "mmproj GGUF: time one image tile through its CLIP encoder");
+  cmd->add_option("--vision-precision", a->vision_precision, kVisionPrecisionHelp);
   cmd->add_option("-p,--n-prompt", a->n_prompt, "prompt lengths to time (0: none)")->delimiter(',')->capture_default_str();
   cmd->add_option("-n,--n-gen", a->n_gen, "generated token counts to time (0: none)")->delimiter(',')->capture_default_str();
   cmd->add_option("-t,--threads", a->threads, "thread counts, e.g. 1,2 (default: all cores)")->delimiter(',');

@@ -4,6 +4,7 @@
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "session_util.hpp"
 
 #include <navee/core/error.hpp>
 #include <navee/core/progress.hpp>
@@ -31,6 +32,7 @@ namespace {
 struct BenchExitsArgs {
   std::string model;
   std::string mmproj, image, question = "Is there a pedestrian in front of the car? Answer yes or no.";
+  std::string vision_precision;
   std::string template_name;  // empty: the model's own (choose_prompt_template)
   std::vector<int> exits;
   bool every_layer = false;
@@ -60,7 +62,7 @@ void run(const BenchExitsArgs& a) {
   ImageEmbedding embedding;
   if (!a.mmproj.empty()) {
     const PromptTemplate tmpl = choose_prompt_template(a.template_name, model->file());
-    const auto clip = ClipVisionModel::load(a.mmproj);
+    const auto clip = ClipVisionModel::load(a.mmproj, parse_vision_precision(a.vision_precision));
     check_vision_fits_text(*clip, *model);
     const ImageRGB8 image = decode_image_file(a.image);
     ThreadPool pool(a.threads);
@@ -96,6 +98,7 @@ void register_bench_exits(CLI::App& app) {
   cmd->add_option("--model,-m", a->model, "GGUF model file")->required();
   cmd->add_option("--mmproj", a->mmproj, "mmproj GGUF: measure a real frame (vision + multimodal prefill)");
   cmd->add_option("--image", a->image, "image for --mmproj (JPEG or PNG)");
+  cmd->add_option("--vision-precision", a->vision_precision, kVisionPrecisionHelp);
   cmd->add_option("--question", a->question, "question asked about the image")->capture_default_str();
   cmd->add_option("--template", a->template_name, "vicuna | mistral | raw | deepseek-vl2 (default: the model's navee.prompt_template, else vicuna)");
   cmd->add_option("--exits", a->exits, "exit layers to measure (default: L/4, L/2, 3L/4, L)")->delimiter(',');

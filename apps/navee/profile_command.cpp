@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "stop_signal.hpp"
 #include "mpi_world.hpp"
+#include "session_util.hpp"
 
 #include <navee/core/error.hpp>
 #include <navee/core/progress.hpp>
@@ -31,6 +32,7 @@ namespace {
 
 struct ProfileArgs {
   std::string model, mmproj, manifest, out, csv, checkpoint, template_name, shard, latency = "quarters";
+  std::string vision_precision;
   std::vector<std::string> tasks;
   bool resume = false, strict = false;
   double checkpoint_every = 30;
@@ -119,6 +121,7 @@ void run_profile(const ProfileArgs& a) {
   setup.tasks = tasks;
   setup.prompt_template = tmpl;
   setup.n_threads = a.threads;
+  setup.vision_precision = parse_vision_precision(a.vision_precision);
   Profiler profiler(setup);
 
   ProfileRunOptions ro;
@@ -191,6 +194,7 @@ void register_profile(CLI::App& app) {
   auto a = std::make_shared<ProfileArgs>();
   cmd->add_option("--model,-m", a->model, "text model GGUF");
   cmd->add_option("--mmproj", a->mmproj, "mmproj GGUF (CLIP + projector)");
+  cmd->add_option("--vision-precision", a->vision_precision, kVisionPrecisionHelp);
   cmd->add_option("--tasks", a->tasks, "task definitions: YAML files or folders (config/tasks)");
   cmd->add_option("--manifest", a->manifest, "dataset manifest (JSONL; navee dataset import makes one)");
   cmd->add_option("--out,-o", a->out, "profile JSON to write");

@@ -48,11 +48,13 @@ void add_runtime_options(CLI::App& cmd, RuntimeArgs& a) {
   cmd.add_option("--threads,-t", a.threads, "worker threads (0: all cores)");
   cmd.add_option("--template", a.template_name, "vicuna | mistral | raw | deepseek-vl2 (default: the model's navee.prompt_template, else vicuna)");
   cmd.add_option("--numerics", a.numerics, kNumericsHelp);
+  cmd.add_option("--vision-precision", a.vision_precision, kVisionPrecisionHelp);
   cmd.add_flag("--no-preswitch", a.no_preswitch, "do not page in the next context's blocks ahead of time");
 }
 
 RuntimeSetup build_runtime(const RuntimeArgs& a, const nav::LaneletMap& map, const char* command) {
   const Numerics numerics = parse_numerics(a.numerics);
+  const GemmPrecision vision_precision = parse_vision_precision(a.vision_precision);
   if (!a.template_name.empty() && !prompt_template_from_name(a.template_name))
     fail("--template '{}': expected {}", a.template_name, kPromptTemplateNames);  // before loading anything
   RuntimeSetup s;
@@ -63,7 +65,7 @@ RuntimeSetup build_runtime(const RuntimeArgs& a, const nav::LaneletMap& map, con
   const ExitTable table = load_exit_table(a.exit_table);
 
   s.model = LlamaModel::load(a.model);
-  auto clip = ClipVisionModel::load(a.mmproj);
+  auto clip = ClipVisionModel::load(a.mmproj, vision_precision);
   const ModelIdentity identity = identify_model_files(a.model, *s.model, a.mmproj);
   check_exit_table_matches(table, identity);
   std::vector<std::string> known;

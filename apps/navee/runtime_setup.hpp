@@ -21,13 +21,14 @@ struct RuntimeArgs {
   std::string exit_table, model, mmproj;
   std::string rules, fallbacks = "config/fallbacks.yaml", tasks = "config/tasks";
   std::string template_name, numerics = "exact";  // template: empty = the model's own
+  std::string vision_precision = "exact";
   int threads = 0;
   bool no_preswitch = false;
   CLI::Option* fallbacks_option = nullptr;  // set by add_runtime_options: was --fallbacks given?
 };
 
 // --exit-table, --model, --mmproj (required), --rules, --fallbacks, --tasks, --threads, --template,
-// --numerics, --no-preswitch.
+// --numerics, --vision-precision, --no-preswitch.
 void add_runtime_options(CLI::App& command, RuntimeArgs& args);
 
 struct RuntimeSetup {

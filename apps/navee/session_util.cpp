@@ -26,4 +26,10 @@ Numerics parse_numerics(const std::string& name) {
   fail("--numerics '{}' is not known: use exact or llama.cpp", name);
 }
 
+GemmPrecision parse_vision_precision(const std::string& name) {
+  if (name.empty() || name == "exact") return GemmPrecision::Exact;
+  if (name == "bf16") return GemmPrecision::Bf16;
+  fail("--vision-precision '{}' is not known: use exact or bf16", name);
+}
+
 }  // namespace navee::cli

@@ -29,13 +29,14 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 struct VisionArgs {
-  std::string mmproj, image;
+  std::string mmproj, image, precision;
   int threads = 0;
   bool pad_to_square = false;
 };
 
 void add_vision_options(CLI::App* cmd, VisionArgs& a) {
   cmd->add_option("--mmproj", a.mmproj, "mmproj GGUF (CLIP + projector)")->required();
+  cmd->add_option("--vision-precision", a.precision, kVisionPrecisionHelp);
   cmd->add_option("--image", a.image, "image file (JPEG or PNG)")->required();
   cmd->add_option("--threads,-t", a.threads, "worker threads (0: all cores)");
   cmd->add_flag("--pad-to-square", a.pad_to_square,
@@ -53,7 +54,7 @@ ImageEmbedding embed(const VisionArgs& a, const ClipVisionModel& clip, ThreadPoo
 }
 
 void run_embed_image(const VisionArgs& a, const std::string& out, const std::string& meta_out) {
-  const auto clip = ClipVisionModel::load(a.mmproj);
+  const auto clip = ClipVisionModel::load(a.mmproj, parse_vision_precision(a.precision));
   ThreadPool pool(a.threads);
   double decode_ms = 0;
   const ImageEmbedding e = embed(a, *clip, pool, decode_ms);
@@ -82,7 +83,7 @@ void run_mm_logits(const VisionArgs& a, const TextArgs& t, const std::string& pr
                    const std::string& out, const std::string& dump_dir) {
   parse_numerics(t.numerics);  // refuse a bad value before loading anything
   auto model = LlamaModel::load(t.model);
-  const auto clip = ClipVisionModel::load(a.mmproj);
+  const auto clip = ClipVisionModel::load(a.mmproj, parse_vision_precision(a.precision));
   check_vision_fits_text(*clip, *model);
   const auto prefix = read_token_file(prefix_file);
   const auto suffix = read_token_file(suffix_file);
@@ -121,7 +122,7 @@ void run_run(const VisionArgs& a, const TextArgs& text, const RunArgs& r) {
     fail("--template '{}': expected {}", r.template_name, kPromptTemplateNames);  // before loading anything
   if (r.n_predict < 0) fail("-n {} must be >= 0", r.n_predict);
   auto model = LlamaModel::load(text.model);
-  const auto clip = ClipVisionModel::load(a.mmproj);
+  const auto clip = ClipVisionModel::load(a.mmproj, parse_vision_precision(a.precision));
   check_vision_fits_text(*clip, *model);
   const TaskAtExit task = resolve_task_exit(r.task, r.tasks, r.exit_table, text.exit_layer, text.model, *model, a.mmproj);
   TextArgs t = text;

@@ -186,7 +186,7 @@ Profiler::Profiler(ProfilerSetup setup) : impl_(std::make_unique<Impl>()) {
   if (m.setup.tasks.empty()) fail("profiling needs at least one task definition");
   m.model = LlamaModel::load(m.setup.model_path);
   if (m.setup.mmproj_path.empty()) fail("profiling a VLM needs its mmproj file (--mmproj)");
-  m.clip = ClipVisionModel::load(m.setup.mmproj_path);
+  m.clip = ClipVisionModel::load(m.setup.mmproj_path, m.setup.vision_precision);
   check_vision_fits_text(*m.clip, *m.model);
   m.tokenizer = Tokenizer::from_gguf(m.model->file());
   for (const auto& t : m.setup.tasks)

@@ -61,46 +61,47 @@ void gemm_with(const GemmKernels& k, const WeightMatrix& w, const float* x, int6
   const ActRounding rounding = w.type == DType::F16    ? ActRounding::F16
                                : w.type == DType::BF16 ? ActRounding::Bf16
                                                        : ActRounding::None;
-  const int64_t K = w.cols, N = w.rows, mr = k.mr, nr = k.nr;
-  const int64_t kc_max = std::max<int64_t>(1, kKcFloats / nr);
+  const int64_t K = w.cols, N = w.rows, mr = k.mr, nr = k.nr, kp = k.k_pack;
+  const int64_t K_slots = (K + kp - 1) / kp;                         // packed slots per row (gemm_kernel.hpp)
+  const int64_t kc_max = std::max<int64_t>(1, kKcFloats / nr) * kp;  // columns per kc block
   const int64_t nc = std::max<int64_t>(nr, kBlockOutputs / nr * nr);
   const size_t w_stride = w.row_bytes();
 
   const int64_t n_panels = (n_tokens + mr - 1) / mr;
-  std::vector<float> a(static_cast<size_t>(n_panels * K * mr));
+  std::vector<float> a(static_cast<size_t>(n_panels * K_slots * mr));
   pool.parallel_for(n_panels, 1, [&](int64_t begin, int64_t end) {
     for (int64_t p = begin; p < end; ++p)
       k.pack_a(x + p * mr * K, K, static_cast<int>(std::min(mr, n_tokens - p * mr)), K, rounding,
-               a.data() + p * K * mr);
+               a.data() + p * K_slots * mr);
   });
 
   const int64_t n_blocks = (N + nc - 1) / nc;
   pool.parallel_for(n_blocks, 1, [&](int64_t begin, int64_t end) {
-    std::vector<float> b(static_cast<size_t>(kc_max * nc));
+    std::vector<float> b(static_cast<size_t>(kc_max / kp * nc));
     std::vector<float> edge(static_cast<size_t>(mr * nr), 0.0f);  // partial tiles go through here
     for (int64_t blk = begin; blk < end; ++blk) {
       const int64_t j0 = blk * nc, jn = std::min(nc, N - j0);
       const int64_t n_sub = (jn + nr - 1) / nr;
       for (int64_t k0 = 0; k0 < K; k0 += kc_max) {
-        const int64_t kc = std::min(kc_max, K - k0);
+        const int64_t kc = std::min(kc_max, K - k0), kc_slots = (kc + kp - 1) / kp;
         for (int64_t s = 0; s < n_sub; ++s)
           k.pack_b(w.data + static_cast<size_t>(j0 + s * nr) * w_stride, w_stride, w.type,
-                   static_cast<int>(std::min(nr, jn - s * nr)), k0, kc, b.data() + s * kc * nr);
+                   static_cast<int>(std::min(nr, jn - s * nr)), k0, kc, b.data() + s * kc_slots * nr);
         const bool resume = k0 > 0;
         for (int64_t s = 0; s < n_sub; ++s) {
-          const float* bs = b.data() + s * kc * nr;
+          const float* bs = b.data() + s * kc_slots * nr;
           const int64_t cols = std::min(nr, jn - s * nr);
           for (int64_t p = 0; p < n_panels; ++p) {
             const int64_t rows = std::min(mr, n_tokens - p * mr);
-            const float* ap = a.data() + p * K * mr + k0 * mr;
+            const float* ap = a.data() + p * K_slots * mr + k0 / kp * mr;
             float* c = out + p * mr * out_stride + j0 + s * nr;
             if (rows == mr && cols == nr) {
-              k.micro(kc, ap, bs, nr, c, out_stride, resume);
+              k.micro(kc_slots, ap, bs, nr, c, out_stride, resume);
               continue;
             }
             if (resume)
               for (int64_t m = 0; m < rows; ++m) std::copy_n(c + m * out_stride, cols, edge.data() + m * nr);
-            k.micro(kc, ap, bs, nr, edge.data(), nr, resume);
+            k.micro(kc_slots, ap, bs, nr, edge.data(), nr, resume);
             for (int64_t m = 0; m < rows; ++m) std::copy_n(edge.data() + m * nr, cols, c + m * out_stride);
           }
         }
@@ -109,18 +110,39 @@ void gemm_with(const GemmKernels& k, const WeightMatrix& w, const float* x, int6
   });
 }
 
+// BF16 weights take the pair kernel whenever the CPU has it (the same products as the f32 kernels: the
+// activations are rounded to bf16 either way); F16 weights only at GemmPrecision::Bf16.
+const GemmKernels* gemm_kernels_for(DType type, GemmPrecision precision) {
+  const GemmKernels* f32 = gemm_kernels_active();
+#if defined(__x86_64__)
+  static const GemmKernels bf16 = gemm_kernels_avx512_bf16();
+  const bool pairs = type == DType::BF16 || (type == DType::F16 && precision == GemmPrecision::Bf16);
+  if (f32 != nullptr && pairs && active_isa() == Isa::Avx512) return &bf16;
+#else
+  (void)type;
+  (void)precision;
+#endif
+  return f32;
+}
+
 }  // namespace kernels
 
 bool gemm_packed_path(const WeightMatrix& w, int64_t n_tokens) {
   return dense_type(w.type) && n_tokens >= kMinTokens && kernels::gemm_kernels_active() != nullptr;
 }
 
-void gemm(const WeightMatrix& w, const float* x, int64_t n_tokens, float* out, int64_t out_stride, ThreadPool& pool) {
+bool gemm_runs_bf16(DType type, GemmPrecision precision) {
+  const GemmKernels* k = dense_type(type) ? kernels::gemm_kernels_for(type, precision) : nullptr;
+  return k != nullptr && k->k_pack == 2;
+}
+
+void gemm(const WeightMatrix& w, const float* x, int64_t n_tokens, float* out, int64_t out_stride, ThreadPool& pool,
+          GemmPrecision precision) {
   if (!gemm_packed_path(w, n_tokens)) {
     matmul(w, x, n_tokens, out, out_stride, pool);
     return;
   }
-  kernels::gemm_with(*kernels::gemm_kernels_active(), w, x, n_tokens, out, out_stride, pool);
+  kernels::gemm_with(*kernels::gemm_kernels_for(w.type, precision), w, x, n_tokens, out, out_stride, pool);
 }
 
 }  // namespace navee

@@ -8,6 +8,7 @@
 #endif
 
 #include "kernels/gemm_kernel.hpp"
+#include "kernels/transpose_avx512.hpp"
 #include "kernels/simd_exp_x86.hpp"
 
 #include <immintrin.h>
@@ -43,33 +44,7 @@ struct Avx512Policy {
       default: return _mm512_loadu_ps(reinterpret_cast<const float*>(p));
     }
   }
-  // 16 x 16 transpose in four shuffle stages.
-  static void transpose(V (&r)[16]) {
-    __m512 t[16];
-    for (int i = 0; i < 16; i += 2) {
-      t[i] = _mm512_unpacklo_ps(r[i], r[i + 1]);
-      t[i + 1] = _mm512_unpackhi_ps(r[i], r[i + 1]);
-    }
-    for (int i = 0; i < 16; i += 4) {
-      r[i] = _mm512_shuffle_ps(t[i], t[i + 2], 0x44);
-      r[i + 1] = _mm512_shuffle_ps(t[i], t[i + 2], 0xee);
-      r[i + 2] = _mm512_shuffle_ps(t[i + 1], t[i + 3], 0x44);
-      r[i + 3] = _mm512_shuffle_ps(t[i + 1], t[i + 3], 0xee);
-    }
-    // r[4q + c] now holds, per 128-bit lane L, column 4L + c of rows 4q .. 4q + 3.
-    for (int c = 0; c < 4; ++c) {
-      t[c] = _mm512_shuffle_f32x4(r[c], r[4 + c], 0x88);
-      t[4 + c] = _mm512_shuffle_f32x4(r[c], r[4 + c], 0xdd);
-      t[8 + c] = _mm512_shuffle_f32x4(r[8 + c], r[12 + c], 0x88);
-      t[12 + c] = _mm512_shuffle_f32x4(r[8 + c], r[12 + c], 0xdd);
-    }
-    for (int c = 0; c < 4; ++c) {
-      r[c] = _mm512_shuffle_f32x4(t[c], t[8 + c], 0x88);
-      r[8 + c] = _mm512_shuffle_f32x4(t[c], t[8 + c], 0xdd);
-      r[4 + c] = _mm512_shuffle_f32x4(t[4 + c], t[12 + c], 0x88);
-      r[12 + c] = _mm512_shuffle_f32x4(t[4 + c], t[12 + c], 0xdd);
-    }
-  }
+  static void transpose(V (&r)[16]) { transpose16x16_ps(r); }
   static void round_f16(const float* x, float* out) {
     _mm512_storeu_ps(out, _mm512_cvtph_ps(_mm512_cvtps_ph(_mm512_loadu_ps(x), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC)));
   }

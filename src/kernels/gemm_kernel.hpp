@@ -7,8 +7,9 @@
 // A (activations) is packed per panel of MR tokens as [k][MR] (broadcast one value per FMA row), B
 // (weights, converted to f32 once per packed panel) as [k][NR] (NR / W vector loads per k). Each output
 // is one FMA chain over k = 0, 1, 2, ... in order, whatever the ISA, blocking or thread count: a kc block
-// resumes the chain from the partial sums stored in C. So every path gives the same bits as a scalar
-// loop of std::fma (tests/kernels/gemm_test.cpp checks that).
+// resumes the chain from the partial sums stored in C. So every f32 path gives the same bits as a scalar
+// loop of std::fma (tests/kernels/gemm_test.cpp checks that; the bf16 pair kernel adds two products per
+// step, gemm_bf16_avx512.cpp).
 //
 // A policy provides: W (floats per vector), MR, NR (a multiple of W), V, zero, load, store, bcast,
 // fmadd, load_row(DType, ptr) -> W values of a weight row as f32, transpose(V[W]), and round_f16 /
@@ -16,6 +17,7 @@
 
 #include <navee/core/dtype.hpp>
 #include <navee/core/thread_pool.hpp>
+#include <navee/kernels/gemm.hpp>
 #include <navee/kernels/matmul.hpp>
 #include <navee/kernels/ops.hpp>
 
@@ -31,15 +33,19 @@ namespace navee::kernels {
 // F16 weights, bf16 for BF16), and F32 weights take them as they are.
 enum class ActRounding { None, F16, Bf16 };
 
-// One ISA's kernels, as gemm.cpp and attention_tiled.cpp drive them.
+// One ISA's kernels, as gemm.cpp and attention_tiled.cpp drive them. The packed operands are arrays of
+// 32-bit slots: one f32 value per slot (k_pack 1), or a pair of bf16 values of consecutive k (k_pack 2,
+// the dpbf16 kernel: the pair's products summed into one f32 lane per instruction). "k" below counts slots.
 struct GemmKernels {
   int mr = 0;  // tokens per micro-tile
   int nr = 0;  // outputs per micro-tile
   // c[m * ldc + n] (+)= sum_k a[k * mr + m] * b[k * ldb + n] for m < mr, n < nr (the full tile).
   void (*micro)(int64_t kc, const float* a, const float* b, int64_t ldb, float* c, int64_t ldc, bool accumulate);
-  // dst[k * mr + m] = round(x[m * ldx + k]) for m < rows, 0 for rows <= m < mr; k < kdim.
+  // dst[k * mr + m] = round(x[m * ldx + k]) for m < rows, 0 for rows <= m < mr; k < kdim (columns of x;
+  // k_pack 2: the rounding is always bf16, slot k holds columns 2k, 2k + 1, the last one 0 past kdim).
   void (*pack_a)(const float* x, int64_t ldx, int rows, int64_t kdim, ActRounding r, float* dst);
-  // dst[k * nr + j] = f32(row j of w at column k0 + k) for j < rows, 0 for rows <= j < nr; k < kc.
+  // dst[k * nr + j] = row j of w at column k0 + k for j < rows, 0 for rows <= j < nr; columns k0 .. k0 + kc
+  // (k_pack 1: as f32; k_pack 2: as bf16 pairs, k0 even, the last one 0 past kc).
   void (*pack_b)(const std::byte* w, size_t w_stride, DType type, int rows, int64_t k0, int64_t kc, float* dst);
   // One step of an online softmax (attention_tiled.cpp) over a tile of scores s[i * lds + j], i < rows,
   // j < cols: x = s * scale; m_new = max(m[i], max_j x); alpha[i] = exp(m[i] - m_new);
@@ -47,15 +53,21 @@ struct GemmKernels {
   // l[i] = l[i] * alpha[i] + sum_j p; m[i] = m_new. rows is a multiple of mr, cols <= kt.
   void (*online_softmax)(const float* s, int64_t lds, int rows, int64_t cols, int64_t kt, float scale, float* m,
                          float* l, float* alpha, float* p);
+  int k_pack = 1;  // columns per packed slot
 };
 
 GemmKernels gemm_kernels_scalar();
 #if defined(__x86_64__)
 GemmKernels gemm_kernels_avx2();
 GemmKernels gemm_kernels_avx512();
+// bf16 pairs through vdpbf16ps (AVX-512 BF16; gemm_bf16_avx512.cpp): the same tile shape as the AVX-512F
+// kernel, twice its products per instruction. No online_softmax: attention keeps the f32 kernels.
+GemmKernels gemm_kernels_avx512_bf16();
 #endif
-// The kernels gemm() uses on the active ISA, or null where it hands over to matmul().
+// The f32 kernels gemm() uses on the active ISA, or null where it hands over to matmul().
 const GemmKernels* gemm_kernels_active();
+// The kernels gemm() uses for `type` weights at `precision` (the pair kernel where gemm.hpp says so).
+const GemmKernels* gemm_kernels_for(DType type, GemmPrecision precision);
 // gemm() on the given kernels (tests run every path this way).
 void gemm_with(const GemmKernels& k, const WeightMatrix& w, const float* x, int64_t n_tokens, float* out,
                int64_t out_stride, ThreadPool& pool);

@@ -26,8 +26,8 @@ namespace navee {
 namespace clip_detail {
 
 // y = x . W^T + b over n rows.
-void apply_linear(const ClipLinear& l, const float* x, int64_t n, float* y, ThreadPool& pool) {
-  gemm(l.w, x, n, y, l.w.rows, pool);
+void apply_linear(const ClipLinear& l, const float* x, int64_t n, float* y, GemmPrecision precision, ThreadPool& pool) {
+  gemm(l.w, x, n, y, l.w.rows, pool, precision);
   if (l.b.n > 0) {
     pool.parallel_for(n, kRowGrain, [&](int64_t begin, int64_t end) {
       add_bias(y + begin * l.w.rows, l.b.data, end - begin, l.w.rows);
@@ -85,7 +85,7 @@ std::vector<float> ClipVisionModel::embed_patches(std::span<const float> pixels,
       }
     });
     float* rows = x.data() + (t * n_pos + first) * e;
-    gemm(patch_embd_, patches.data(), n_patch, rows, e, pool);
+    gemm(patch_embd_, patches.data(), n_patch, rows, e, pool, precision_);
     if (patch_bias_.n > 0) add_bias(rows, patch_bias_.data, n_patch, e);
   }
   // CLS first, at position 0 (the reference model's order), then position embeddings on every row.
@@ -121,20 +121,20 @@ void ClipVisionModel::run_blocks(std::vector<float>& x, int64_t n_tiles, int n_b
   for (int l = 0; l < n_blocks; ++l) {
     const ClipBlock& b = blocks_[static_cast<size_t>(l)];
     apply_norm(b.ln1, x.data(), n_rows, e, hp.eps, h.data(), pool);
-    apply_linear(b.q, h.data(), n_rows, q.data(), pool);
-    apply_linear(b.k, h.data(), n_rows, k.data(), pool);
-    apply_linear(b.v, h.data(), n_rows, v.data(), pool);
+    apply_linear(b.q, h.data(), n_rows, q.data(), precision_, pool);
+    apply_linear(b.k, h.data(), n_rows, k.data(), precision_, pool);
+    apply_linear(b.v, h.data(), n_rows, v.data(), precision_, pool);
     for (int64_t t = 0; t < n_tiles; ++t) {
       const int64_t off = t * n_pos * e;
       attention_tiled(q.data() + off, k.data() + off, v.data() + off, attn.data() + off, shape, pool);
     }
-    apply_linear(b.out, attn.data(), n_rows, h.data(), pool);
+    apply_linear(b.out, attn.data(), n_rows, h.data(), precision_, pool);
     add(x.data(), h.data(), n_rows * e, x.data());
 
     apply_norm(b.ln2, x.data(), n_rows, e, hp.eps, h.data(), pool);
-    apply_linear(b.fc1, h.data(), n_rows, ff.data(), pool);
+    apply_linear(b.fc1, h.data(), n_rows, ff.data(), precision_, pool);
     apply_activation(hp.activation, ff.data(), n_rows, hp.n_ff, pool);
-    apply_linear(b.fc2, ff.data(), n_rows, h.data(), pool);
+    apply_linear(b.fc2, ff.data(), n_rows, h.data(), precision_, pool);
     add(x.data(), h.data(), n_rows * e, x.data());
     if (after_block) after_block(l + 1);
   }
@@ -192,11 +192,11 @@ void ClipVisionModel::encode(std::span<const float> pixels, int64_t n_tiles, std
   // Projector (the reference model's GELU is exact: erf).
   const int64_t n_feat_rows = n_tiles * n_patch;
   std::vector<float> hidden(static_cast<size_t>(n_feat_rows * mm_a_.w.rows));
-  apply_linear(mm_a_, feats.data(), n_feat_rows, hidden.data(), pool);
+  apply_linear(mm_a_, feats.data(), n_feat_rows, hidden.data(), precision_, pool);
   if (hp.projector == ClipProjector::MlpNorm)
     apply_norm(mm_norm_a_, hidden.data(), n_feat_rows, mm_a_.w.rows, hp.eps, hidden.data(), pool);
   apply_activation(ClipActivation::Gelu, hidden.data(), n_feat_rows, mm_a_.w.rows, pool);
-  apply_linear(mm_b_, hidden.data(), n_feat_rows, out.data(), pool);
+  apply_linear(mm_b_, hidden.data(), n_feat_rows, out.data(), precision_, pool);
   if (hp.projector == ClipProjector::MlpNorm)
     apply_norm(mm_norm_b_, out.data(), n_feat_rows, n_out_, hp.eps, out.data(), pool);
 }

@@ -52,7 +52,7 @@ void load_mlp(const gguf::Reader& f, const std::string& p, const ClipHparams& hp
 
 // Friend of ClipVisionModel: fills its private members.
 struct ClipLoader {
-  static std::shared_ptr<const ClipVisionModel> load(std::shared_ptr<const gguf::Reader> file) {
+  static std::shared_ptr<ClipVisionModel> load(std::shared_ptr<const gguf::Reader> file) {
     const gguf::Reader& f = *file;
     std::shared_ptr<ClipVisionModel> m(new ClipVisionModel());
     m->file_ = file;
@@ -120,12 +120,16 @@ struct ClipLoader {
   }
 };
 
-std::shared_ptr<const ClipVisionModel> ClipVisionModel::load(const std::filesystem::path& path) {
-  return from_reader(gguf::Reader::open(path));
+std::shared_ptr<const ClipVisionModel> ClipVisionModel::load(const std::filesystem::path& path,
+                                                             GemmPrecision precision) {
+  return from_reader(gguf::Reader::open(path), precision);
 }
 
-std::shared_ptr<const ClipVisionModel> ClipVisionModel::from_reader(std::shared_ptr<const gguf::Reader> file) {
-  return ClipLoader::load(std::move(file));
+std::shared_ptr<const ClipVisionModel> ClipVisionModel::from_reader(std::shared_ptr<const gguf::Reader> file,
+                                                                    GemmPrecision precision) {
+  auto m = ClipLoader::load(std::move(file));
+  m->precision_ = precision;
+  return m;
 }
 
 std::optional<std::span<const float>> ClipVisionModel::view_separator() const {

@@ -60,9 +60,9 @@ void ClipVisionModel::encode_siglip(std::span<const float> pixels, int64_t n_til
   });
   const int64_t n_rows = n_tiles * n_tok, hidden_width = mm_a_.w.rows;
   std::vector<float> hidden(static_cast<size_t>(n_rows * hidden_width));
-  apply_linear(mm_a_, unfolded.data(), n_rows, hidden.data(), pool);
+  apply_linear(mm_a_, unfolded.data(), n_rows, hidden.data(), precision_, pool);
   apply_activation(ClipActivation::Gelu, hidden.data(), n_rows, hidden_width, pool);  // nn.GELU(): exact erf
-  apply_linear(mm_b_, hidden.data(), n_rows, out.data(), pool);
+  apply_linear(mm_b_, hidden.data(), n_rows, out.data(), precision_, pool);
 }
 
 std::vector<float> ClipVisionModel::tower_features(std::span<const float> pixels, int64_t n_tiles,

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -33,6 +34,29 @@ TEST(EmbedImageCommand, WritesPackedRowsAndTheGeometry) {
   test::expect_close(got, want, 1948, {0.02, 0.99999, 0.0}, "embed-image rows");
   std::ifstream a(dir / "m.json"), b(golden / "meta.json");
   EXPECT_EQ(nlohmann::json::parse(a), nlohmann::json::parse(b));
+}
+
+// --vision-precision bf16: the same rows within bf16 rounding (the bound of ClipGolden's bf16 test) where
+// the CPU has AVX-512 BF16, the exact rows elsewhere.
+TEST(EmbedImageCommand, Bf16VisionPrecisionStaysNearTheGolden) {
+  NAVEE_REQUIRE_SHARED("golden/anyres/road1280x720");
+  test::TempDir dir;
+  const auto r = run_navee({"embed-image", "--mmproj", fixture("tiny-llava16-mmproj-f16.gguf"), "--image",
+                            shared_path("fixtures/images/road1280x720.png").string(), "--out", (dir / "e.f32").string(),
+                            "--vision-precision", "bf16", "--threads", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto got = test::read_f32_file(dir / "e.f32");
+  const auto want = test::read_f32_file(shared_path("golden/anyres/road1280x720/packed.f32"));
+  ASSERT_EQ(got.size(), want.size());
+  const auto c = test::expect_close(got, want, 1948, {0.05, 0.9999, 0.0}, "embed-image rows at bf16");
+  std::printf("[ measured ] bf16 vision rows vs golden: %s\n", test::describe(c).c_str());
+  const auto bad = run_navee({"embed-image", "--mmproj", fixture("tiny-llava16-mmproj-f16.gguf"), "--image",
+                              shared_path("fixtures/images/road1280x720.png").string(), "--out",
+                              (dir / "f.f32").string(), "--vision-precision", "fp8"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.out.find("'fp8'"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("bf16"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "f.f32"));
 }
 
 TEST(MmLogitsCommand, WritesSuffixLogitsAndLayersAndHonoursTheExit) {

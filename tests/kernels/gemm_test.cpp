@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -177,6 +178,87 @@ TEST(Gemm, AgreesWithMatmulAndFallsBackForOtherTypes) {
     EXPECT_NE(std::string(e.what()).find("q8_0"), std::string::npos) << e.what();
   }
   EXPECT_THROW(gemm(w.matrix(), x.data(), n, a.data(), w.rows - 1, pool), Error);  // out_stride too small
+}
+
+// The bf16 pair kernel (vdpbf16ps) against a double-precision sum of the same bf16 products: both
+// operands rounded to bf16 (F16 weights through f32), f32 accumulation. The instruction's adds are f32
+// roundings in its own order, so the bound is f32 rounding of the sum of |products|, not bits.
+TEST(Gemm, Bf16PairKernelSumsTheBf16ProductsOnEveryShape) {
+#if defined(__x86_64__)
+  if (active_isa() != Isa::Avx512) GTEST_SKIP() << "this CPU has no AVX-512 BF16 (vdpbf16ps): nothing to run";
+  const GemmKernels k = kernels::gemm_kernels_avx512_bf16();
+  ASSERT_EQ(k.k_pack, 2);
+  struct Shape {
+    int64_t n_tokens, rows, cols;
+  };
+  // Odd columns (a half-empty last pair), kc blocks of 256 columns with a remainder, partial tiles.
+  const Shape shapes[] = {{1, 1, 1}, {5, 17, 15}, {13, 33, 32}, {37, 130, 301}, {25, 160, 1030}};
+  ThreadPool one(1), three(3);
+  for (DType type : {DType::BF16, DType::F16}) {
+    uint32_t seed = 100;
+    for (const Shape& s : shapes) {
+      const Weights w = make_weights(type, s.rows, s.cols, seed++);
+      const auto x = gemm_test_floats(static_cast<size_t>(s.n_tokens * s.cols), seed++);
+      const auto xr = rounded(DType::BF16, x);
+      const int64_t stride = s.rows + 3;
+      for (ThreadPool* pool : {&one, &three}) {
+        std::vector<float> got(static_cast<size_t>(s.n_tokens * stride), -7.0f);
+        kernels::gemm_with(k, w.matrix(), x.data(), s.n_tokens, got.data(), stride, *pool);
+        for (int64_t t = 0; t < s.n_tokens; ++t) {
+          for (int64_t r = 0; r < s.rows; ++r) {
+            double sum = 0.0, mag = 0.0;
+            for (int64_t c = 0; c < s.cols; ++c) {
+              const float wv = bf16_to_f32(f32_to_bf16(w.values[static_cast<size_t>(r * s.cols + c)]));
+              const double p = static_cast<double>(wv) * xr[static_cast<size_t>(t * s.cols + c)];
+              sum += p;
+              mag += std::fabs(p);
+            }
+            const float g = got[static_cast<size_t>(t * stride + r)];
+            ASSERT_NEAR(g, sum, 1e-6 * mag + 1e-30)
+                << dtype_name(type) << " " << s.n_tokens << "x" << s.rows << "x" << s.cols << " threads "
+                << pool->size() << " token " << t << " output " << r;
+          }
+          for (int64_t r = s.rows; r < stride; ++r) ASSERT_EQ(got[static_cast<size_t>(t * stride + r)], -7.0f);
+        }
+      }
+    }
+  }
+#else
+  GTEST_SKIP() << "x86-64 only";
+#endif
+}
+
+// Which kernel gemm() takes: the pair kernel for BF16 weights at either precision and for F16 weights at
+// Bf16 only, where the CPU has AVX-512 BF16; F32 weights never.
+TEST(Gemm, PrecisionSelectsThePairKernelOnlyWhereAsked) {
+  const bool has = active_isa() == Isa::Avx512;
+  EXPECT_EQ(gemm_runs_bf16(DType::BF16, GemmPrecision::Exact), has);
+  EXPECT_EQ(gemm_runs_bf16(DType::BF16, GemmPrecision::Bf16), has);
+  EXPECT_FALSE(gemm_runs_bf16(DType::F16, GemmPrecision::Exact));
+  EXPECT_EQ(gemm_runs_bf16(DType::F16, GemmPrecision::Bf16), has);
+  EXPECT_FALSE(gemm_runs_bf16(DType::F32, GemmPrecision::Bf16));
+  EXPECT_FALSE(gemm_runs_bf16(DType::Q8_0, GemmPrecision::Bf16));
+
+  // gemm() at Bf16 on F16 weights: within bf16 rounding of Exact, and equal to it where there is no pair
+  // kernel (the precision is a permission, not a rounding of its own).
+  ThreadPool pool(2);
+  const Weights w = make_weights(DType::F16, 70, 256, 21);
+  const int64_t n = 40;
+  const auto x = gemm_test_floats(static_cast<size_t>(n * w.cols), 22);
+  std::vector<float> exact(static_cast<size_t>(n * w.rows)), fast(exact.size());
+  gemm(w.matrix(), x.data(), n, exact.data(), w.rows, pool);
+  gemm(w.matrix(), x.data(), n, fast.data(), w.rows, pool, GemmPrecision::Bf16);
+  double max_diff = 0.0;
+  for (size_t i = 0; i < exact.size(); ++i) {
+    max_diff = std::max(max_diff, static_cast<double>(std::fabs(exact[i] - fast[i])));
+    // 256 products of N(0,1) values, each off by up to 2^-8 of itself after both roundings: sums off by
+    // about 0.05 (measured max 0.11), against outputs of about 16.
+    EXPECT_NEAR(fast[i], exact[i], 0.3) << i;
+  }
+  if (has)
+    EXPECT_GT(max_diff, 0.0) << "the pair kernel ran the f16 products exactly: it did not run";
+  else
+    EXPECT_EQ(max_diff, 0.0);
 }
 
 }  // namespace

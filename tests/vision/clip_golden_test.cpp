@@ -46,12 +46,14 @@ std::vector<float> normalised_tile(const std::filesystem::path& png, const ClipH
 
 std::filesystem::path model_path(const std::string& name) { return test::shared_path("fixtures/models/" + name); }
 
-test::Comparison check_tile(const std::string& mmproj, const std::string& golden, ThreadPool& pool) {
-  const auto model = ClipVisionModel::load(model_path(mmproj));
+test::Comparison check_tile(const std::string& mmproj, const std::string& golden, ThreadPool& pool,
+                            GemmPrecision precision = GemmPrecision::Exact,
+                            test::Tolerance tol = test::Tolerance{0.02, 0.99999, 0.0}) {
+  const auto model = ClipVisionModel::load(model_path(mmproj), precision);
   const auto pixels = normalised_tile(test::shared_path("fixtures/images/tile336.png"), model->hparams());
   const auto got = model->encode(pixels, 1, pool);
   const auto want = test::read_f32_file(test::shared_path(golden));
-  const auto c = test::expect_close(got, want, model->n_image_tokens(), test::Tolerance{0.02, 0.99999, 0.0}, golden);
+  const auto c = test::expect_close(got, want, model->n_image_tokens(), tol, golden);
   std::printf("[ measured ] %s vs %s: %s (1 - cosine = %.3g)\n", mmproj.c_str(), golden.c_str(),
               test::describe(c).c_str(), 1.0 - c.min_cosine);
   return c;
@@ -61,6 +63,23 @@ TEST(ClipGolden, Llava15TileWithFeatureLayer) {
   NAVEE_REQUIRE_SHARED("golden/clip/llava15-tile336/image_embd.f32");
   ThreadPool pool(2);
   check_tile("tiny-llava15-mmproj-f16.gguf", "golden/clip/llava15-tile336/image_embd.f32", pool);
+}
+
+// GemmPrecision::Bf16 (bf16 products where the CPU has AVX-512 BF16) gives up golden/README's tolerance
+// for speed: measured on this fixture max abs 0.0216, cosine 0.99997 (2026-12-24, Zen 5), ten times the
+// exact path's error. The bound here is what the mode promises (docs/numerics.md); elsewhere it is Exact.
+TEST(ClipGolden, Bf16PrecisionStaysWithinBf16RoundingOfTheGolden) {
+  NAVEE_REQUIRE_SHARED("golden/clip/llava15-tile336/image_embd.f32");
+  ThreadPool pool(2);
+  const bool pairs = gemm_runs_bf16(DType::F16, GemmPrecision::Bf16);
+  const auto tol = pairs ? test::Tolerance{0.05, 0.9999, 0.0} : test::Tolerance{0.02, 0.99999, 0.0};
+  const auto c = check_tile("tiny-llava15-mmproj-f16.gguf", "golden/clip/llava15-tile336/image_embd.f32", pool,
+                            GemmPrecision::Bf16, tol);
+  const auto exact = check_tile("tiny-llava15-mmproj-f16.gguf", "golden/clip/llava15-tile336/image_embd.f32", pool);
+  if (pairs)
+    EXPECT_GT(c.max_abs, exact.max_abs) << "bf16 products ran as exactly as f16 ones: not in bf16";
+  else
+    EXPECT_EQ(c.max_abs, exact.max_abs) << "no AVX-512 BF16 here: Bf16 must run the exact path";
 }
 
 TEST(ClipGolden, Llava15TileWithoutFeatureLayerRunsEveryStoredBlock) {

@@ -13,6 +13,7 @@
 #include <navee/ee/profile.hpp>
 #include <navee/ee/task.hpp>
 #include <navee/io/manifest.hpp>
+#include <navee/kernels/gemm.hpp>
 #include <navee/model/llava_image.hpp>
 #include <navee/model/prompt_template.hpp>
 
@@ -31,6 +32,7 @@ struct ProfilerSetup {
   std::vector<TaskDefinition> tasks;      // every task the manifest names must be here
   PromptTemplate prompt_template = PromptTemplate::Vicuna;
   LlavaImageOptions image_options;
+  GemmPrecision vision_precision = GemmPrecision::Exact;  // the vision encoder's products (gemm.hpp)
   int n_threads = 0;
   int64_t n_ctx = 0;                      // 0: enough for the largest image the mmproj can produce + the question
 };

@@ -7,6 +7,7 @@
 // (told apart by shape), the newline vector as model.image_newline (newer files: v.image_newline).
 
 #include <navee/core/thread_pool.hpp>
+#include <navee/kernels/gemm.hpp>
 #include <navee/kernels/matmul.hpp>
 #include <navee/model/clip_hparams.hpp>
 #include <navee/model/llama_model.hpp>  // NormWeight: a 1-D f32 vector (norm scales, biases)
@@ -42,10 +43,15 @@ struct ClipBlock {
 
 class ClipVisionModel {
  public:
-  static std::shared_ptr<const ClipVisionModel> load(const std::filesystem::path& path);
-  static std::shared_ptr<const ClipVisionModel> from_reader(std::shared_ptr<const gguf::Reader> file);
+  // precision: how the linear layers may round (gemm.hpp): Bf16 runs F16 weights as bf16 pairs where the
+  // CPU has AVX-512 BF16, about twice as fast and off by bf16 rounding (docs/numerics.md).
+  static std::shared_ptr<const ClipVisionModel> load(const std::filesystem::path& path,
+                                                     GemmPrecision precision = GemmPrecision::Exact);
+  static std::shared_ptr<const ClipVisionModel> from_reader(std::shared_ptr<const gguf::Reader> file,
+                                                            GemmPrecision precision = GemmPrecision::Exact);
 
   const ClipHparams& hparams() const { return hp_; }
+  GemmPrecision precision() const { return precision_; }
   const gguf::Reader& file() const { return *file_; }
   int64_t n_image_tokens() const { return hp_.n_tile_tokens(); }  // rows per tile (576; deepseek-vl2: 196)
   int64_t n_output_embd() const { return n_out_; }           // projector output width (= text n_embd)
@@ -93,6 +99,7 @@ class ClipVisionModel {
   NormWeight image_newline_;
   NormWeight view_separator_;  // deepseek-vl2 only
   int64_t n_out_ = 0;
+  GemmPrecision precision_ = GemmPrecision::Exact;
 };
 
 }  // namespace navee
