@@ -5,9 +5,13 @@
 // GCC 12 reports its own _mm512_undefined_* placeholders as maybe-uninitialized under -O3.
 #if defined(__GNUC__) && !defined(__clang__)  // GCC 12 only: false positives in its AVX-512 headers
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
 
 #include "vec_dot_x86.hpp"
+
+#include <cstring>
+#include <vector>
 
 namespace navee::kernels {
 namespace {
@@ -68,6 +72,152 @@ void float_tile512(int64_t n, const std::byte* w, size_t w_stride, int n_rows, c
   });
 }
 
+// ---- Q4_K x Q8_K for one token (decode), two sub-blocks per 512-bit register. Sub-blocks 2p and 2p + 1
+// share the bytes qs[32 p .. 32 p + 31] (low and high nibbles), so one 64-byte load holds the low nibbles
+// of sub-blocks (0, 2) or (4, 6) and the high nibbles of (1, 3) or (5, 7). The token's activations are
+// regrouped into those pairs once per call (every row of the tile reads them), with the sums of each
+// sub-block for the mins. maddubs gives i16 pair sums, vpdpwssd multiplies them by the sub-block scale and
+// adds into i32 lanes: 3 instructions per 64 weights where the 256-bit kernel needs 5 per 32. The integer
+// sums are exact and the f32 steps are the 256-bit kernel's, one superblock at a time.
+struct Q4kPairedActs {
+  __m512i q[4];  // sub-blocks (0, 2), (1, 3), (4, 6), (5, 7): 32 int8 each
+  __m128i sums;  // i16 sums of sub-blocks 0 .. 7
+  float d;
+};
+
+void pair_q4k_acts(const block_q8_K* y, int64_t nb, Q4kPairedActs* out) {
+  for (int64_t i = 0; i < nb; ++i) {
+    const auto both = [&](int lo, int hi) {
+      return _mm512_inserti64x4(_mm512_castsi256_si512(load256(y[i].qs + 32 * lo)), load256(y[i].qs + 32 * hi), 1);
+    };
+    out[i].q[0] = both(0, 2);
+    out[i].q[1] = both(1, 3);
+    out[i].q[2] = both(4, 6);
+    out[i].q[3] = both(5, 7);
+    const __m256i bs = load256(y[i].bsums);
+    out[i].sums = _mm_hadd_epi16(_mm256_castsi256_si128(bs), _mm256_extracti128_si256(bs, 1));
+    out[i].d = y[i].d;
+  }
+}
+
+// The 8 scales then the 8 mins of a Q4_K superblock as i16 (unpack_scales_k4's bytes, without the round
+// trip through memory). 32-bit lanes: (u0 & 0x3f.., (u2 & 0x0f..) | ((u0 >> 6) & 3..) << 4, u1 & 0x3f..,
+// ((u2 >> 4) & 0x0f..) | ((u1 >> 6) & 3..) << 4) where u0..u2 are the 12 packed bytes.
+__m256i q4k_scales_mins(const uint8_t* packed) {
+  uint32_t u[3];
+  std::memcpy(u, packed, 12);
+  const __m128i v = _mm_setr_epi32(static_cast<int>(u[0]), static_cast<int>(u[1]), static_cast<int>(u[2]), 0);
+  const __m128i x = _mm_shuffle_epi32(v, _MM_SHUFFLE(1, 1, 0, 0));  // u0 u0 u1 u1
+  const __m128i z = _mm_shuffle_epi32(v, _MM_SHUFFLE(2, 2, 2, 2));  // u2 x 4
+  const __m128i k6 = _mm_setr_epi32(0x3f3f3f3f, 0x03030303, 0x3f3f3f3f, 0x03030303);
+  const __m128i k4 = _mm_setr_epi32(0, 0x0f0f0f0f, 0, 0x0f0f0f0f);
+  const __m128i hi2 =
+      _mm_sllv_epi32(_mm_and_si128(_mm_srlv_epi32(x, _mm_setr_epi32(0, 6, 0, 6)), k6), _mm_setr_epi32(0, 4, 0, 4));
+  const __m128i lo4 = _mm_and_si128(_mm_srlv_epi32(z, _mm_setr_epi32(0, 0, 0, 4)), k4);
+  return _mm256_cvtepu8_epi16(_mm_or_si128(hi2, lo4));
+}
+
+float q4k_dot512(int64_t nb, const block_q4_K* w, const Q4kPairedActs* act, const __m512i (&pair_idx)[4]) {
+  const __m512i m4 = _mm512_set1_epi8(0x0F);
+  __m512 acc[2] = {_mm512_setzero_ps(), _mm512_setzero_ps()};
+  __m128 acc_min = _mm_setzero_ps();
+  for (int64_t i = 0; i < nb; ++i) {
+    const block_q4_K& b = w[i];
+    const Q4kPairedActs& a = act[i];
+    const __m256i s16 = q4k_scales_mins(b.scales);
+    const __m512i sc = _mm512_castsi256_si512(s16);
+    const __m512i q0 = _mm512_loadu_si512(b.qs), q1 = _mm512_loadu_si512(b.qs + 64);
+    const __m512i nib[4] = {_mm512_and_si512(q0, m4), _mm512_and_si512(_mm512_srli_epi16(q0, 4), m4),
+                            _mm512_and_si512(q1, m4), _mm512_and_si512(_mm512_srli_epi16(q1, 4), m4)};
+    __m512i sumi = _mm512_setzero_si512();
+    for (int k = 0; k < 4; ++k)
+      sumi = _mm512_dpwssd_epi32(sumi, _mm512_maddubs_epi16(nib[k], a.q[k]), _mm512_permutexvar_epi16(pair_idx[k], sc));
+    acc[i & 1] = _mm512_fmadd_ps(_mm512_set1_ps(h2f(b.d) * a.d), _mm512_cvtepi32_ps(sumi), acc[i & 1]);
+    const __m128i mins = _mm_madd_epi16(_mm256_extracti128_si256(s16, 1), a.sums);
+    acc_min = _mm_fmadd_ps(_mm_set1_ps(-h2f(b.dmin) * a.d), _mm_cvtepi32_ps(mins), acc_min);
+  }
+  return _mm512_reduce_add_ps(_mm512_add_ps(acc[0], acc[1])) + hsum(_mm256_zextps128_ps256(acc_min));
+}
+
+void q4k_tile512(int64_t n, const std::byte* w, size_t w_stride, int n_rows, const std::byte* a, size_t a_stride,
+                 int n_tok, float* out, int64_t out_stride) {
+  if (n_tok != 1) {
+    tile<KQ4_K>(n, w, w_stride, n_rows, a, a_stride, n_tok, out, out_stride);
+    return;
+  }
+  const int64_t nb = n / QK_K;
+  thread_local std::vector<Q4kPairedActs> paired;
+  if (paired.size() < static_cast<size_t>(nb)) paired.resize(static_cast<size_t>(nb));
+  pair_q4k_acts(reinterpret_cast<const block_q8_K*>(a), nb, paired.data());
+  // i16 lanes 0..15 take the scale of the pair's first sub-block, 16..31 its second.
+  __m512i pair_idx[4];
+  const int firsts[4] = {0, 1, 4, 5};
+  for (int k = 0; k < 4; ++k)
+    pair_idx[k] = _mm512_inserti64x4(_mm512_castsi256_si512(_mm256_set1_epi16(static_cast<int16_t>(firsts[k]))),
+                                     _mm256_set1_epi16(static_cast<int16_t>(firsts[k] + 2)), 1);
+  for (int r = 0; r < n_rows; ++r)
+    out[r] = q4k_dot512(nb, reinterpret_cast<const block_q4_K*>(w + static_cast<size_t>(r) * w_stride), paired.data(),
+                        pair_idx);
+}
+
+// ---- Q6_K x Q8_K for one token (decode): 64 weights per 512-bit register. In each 128-element half, ql
+// bytes 0..63 give elements 0..63 (low nibbles) and 64..127 (high nibbles); the 32 qh bytes, in both
+// register halves, give bits 4-5 shifted per half (sllv / srlv on 16-bit lanes, then masked per byte). So
+// the activations are plain 64-byte loads. Weights stay unsigned (0..63); the -32 offset comes from the
+// 16-element sums, whose groups are exactly the scale groups. Same integer sums as the 256-bit kernel.
+float q6k_dot512(int64_t nb, const block_q6_K* w, const block_q8_K* y, const __m512i (&scale_idx)[4]) {
+  const __m512i m4 = _mm512_set1_epi8(0x0F), m30 = _mm512_set1_epi8(0x30);
+  // Per 16-bit lane: the lower 256 bits take the first quarter's shift, the upper ones the second's.
+  const __m512i shl_lo = _mm512_inserti64x4(_mm512_set1_epi16(4), _mm256_set1_epi16(2), 1);
+  const __m512i shr_hi = _mm512_inserti64x4(_mm512_setzero_si512(), _mm256_set1_epi16(2), 1);
+  __m512 acc[2] = {_mm512_setzero_ps(), _mm512_setzero_ps()};
+  for (int64_t i = 0; i < nb; ++i) {
+    const block_q6_K& b = w[i];
+    const block_q8_K& a = y[i];
+    const __m256i s16 = _mm256_cvtepi8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(b.scales)));
+    const __m512i sc = _mm512_castsi256_si512(s16);
+    __m512i sumi = _mm512_setzero_si512();
+    for (int h = 0; h < 2; ++h) {
+      const __m512i ql = _mm512_loadu_si512(b.ql + 64 * h);
+      const __m256i qh256 = load256(b.qh + 32 * h);
+      const __m512i qh = _mm512_inserti64x4(_mm512_castsi256_si512(qh256), qh256, 1);
+      const __m512i v0 =
+          _mm512_or_si512(_mm512_and_si512(ql, m4), _mm512_and_si512(_mm512_sllv_epi16(qh, shl_lo), m30));
+      const __m512i v1 = _mm512_or_si512(_mm512_and_si512(_mm512_srli_epi16(ql, 4), m4),
+                                         _mm512_and_si512(_mm512_srlv_epi16(qh, shr_hi), m30));
+      sumi = _mm512_dpwssd_epi32(sumi, _mm512_maddubs_epi16(v0, _mm512_loadu_si512(a.qs + 128 * h)),
+                                 _mm512_permutexvar_epi16(scale_idx[2 * h], sc));
+      sumi = _mm512_dpwssd_epi32(sumi, _mm512_maddubs_epi16(v1, _mm512_loadu_si512(a.qs + 128 * h + 64)),
+                                 _mm512_permutexvar_epi16(scale_idx[2 * h + 1], sc));
+    }
+    const __m256i offset = _mm256_madd_epi16(s16, load256(a.bsums));  // x 32
+    const __m512i total = _mm512_sub_epi32(sumi, _mm512_castsi256_si512(_mm256_slli_epi32(offset, 5)));
+    // The cast leaves the upper half of the offset undefined: only its lower 8 lanes are subtracted.
+    const __m512i fixed = _mm512_mask_mov_epi32(sumi, 0x00FF, total);
+    acc[i & 1] = _mm512_fmadd_ps(_mm512_set1_ps(h2f(b.d) * a.d), _mm512_cvtepi32_ps(fixed), acc[i & 1]);
+  }
+  return _mm512_reduce_add_ps(_mm512_add_ps(acc[0], acc[1]));
+}
+
+void q6k_tile512(int64_t n, const std::byte* w, size_t w_stride, int n_rows, const std::byte* a, size_t a_stride,
+                 int n_tok, float* out, int64_t out_stride) {
+  if (n_tok != 1) {
+    tile<KQ6_K>(n, w, w_stride, n_rows, a, a_stride, n_tok, out, out_stride);
+    return;
+  }
+  // Register c covers elements 64 c .. 64 c + 63: its i16 lane p (elements 2p, 2p + 1) takes scale 4c + p/8.
+  __m512i scale_idx[4];
+  for (int c = 0; c < 4; ++c) {
+    alignas(64) int16_t idx[32];
+    for (int p = 0; p < 32; ++p) idx[p] = static_cast<int16_t>(4 * c + p / 8);
+    scale_idx[c] = _mm512_load_si512(idx);
+  }
+  const int64_t nb = n / QK_K;
+  const auto* act = reinterpret_cast<const block_q8_K*>(a);
+  for (int r = 0; r < n_rows; ++r)
+    out[r] = q6k_dot512(nb, reinterpret_cast<const block_q6_K*>(w + static_cast<size_t>(r) * w_stride), act, scale_idx);
+}
+
 }  // namespace
 
 void register_avx512_kernels(DType type, TypeKernels& out) {
@@ -75,6 +225,12 @@ void register_avx512_kernels(DType type, TypeKernels& out) {
   switch (type) {
     case DType::F32: out.dot_tile = float_tile512<Load16F32>; break;
     case DType::F16: out.dot_tile = float_tile512<Load16F16>; break;
+    case DType::Q4_K:
+      out.dot_tile = q4k_tile512;
+      break;
+    case DType::Q6_K:
+      out.dot_tile = q6k_tile512;
+      break;
     default: break;
   }
 }
