@@ -1,6 +1,7 @@
 // The machine's own limits, measured here rather than taken from a data sheet, so that a kernel's speed
 // can be read as a share of what the cores and memory can do on whichever machine the bench runs:
-//   read bandwidth  every thread sums its own slice of a buffer far larger than the caches (GB/s);
+//   read bandwidth  every thread sums its own slice of a buffer far larger than the caches, with the
+//                   baseline loop and with 512-bit loads where AVX-512 exists, the faster (GB/s);
 //   f32 FMA peak    independent vfmadd chains in registers, 512-bit where AVX-512 exists (GFLOP/s);
 //   int8 dot peak   independent vpdpbusd chains (AVX-512 VNNI), else AVX2's maddubs + madd + add, the
 //                   sequence an int8 kernel without VNNI issues per 32 products (GOP/s, 2 ops per product).
@@ -63,8 +64,8 @@ double best_of(int runs, F f) {
   return best;
 }
 
-// Sum of a slice with 8 independent accumulators (vectorized by the compiler); the sum is returned so
-// that the loads cannot be dropped.
+// Sum of a slice with 8 independent accumulators (vectorized by the compiler for the baseline ISA); the
+// sum is returned so that the loads cannot be dropped.
 uint64_t sum_slice(const uint64_t* p, size_t n) {
   uint64_t a[8] = {};
   size_t i = 0;
@@ -76,21 +77,48 @@ uint64_t sum_slice(const uint64_t* p, size_t n) {
   return s;
 }
 
-double read_bandwidth_gbs(int threads, size_t bytes) {
-  const size_t n = bytes / sizeof(uint64_t);
-  std::vector<uint64_t> buf(n);
-  for (size_t i = 0; i < n; ++i) buf[i] = i;
+#if defined(__x86_64__)
+// The same with 512-bit loads, four accumulators: one core reads more with the wide loads the kernels
+// use (Zen 5: 29 against 24 GB/s measured with the baseline loop), so the limit must be measured with them.
+__attribute__((target("avx512f"))) uint64_t sum_slice_avx512(const uint64_t* p, size_t n) {
+  __m512i a[4] = {_mm512_setzero_si512(), _mm512_setzero_si512(), _mm512_setzero_si512(), _mm512_setzero_si512()};
+  size_t i = 0;
+  for (; i + 32 <= n; i += 32)
+    for (int k = 0; k < 4; ++k) a[k] = _mm512_add_epi64(a[k], _mm512_loadu_si512(p + i + 8 * k));
+  alignas(64) uint64_t lanes[8];  // not _mm512_reduce_add_epi64: see fma_avx512
+  _mm512_store_si512(lanes, _mm512_add_epi64(_mm512_add_epi64(a[0], a[1]), _mm512_add_epi64(a[2], a[3])));
+  uint64_t s = 0;
+  for (const uint64_t x : lanes) s += x;
+  for (; i < n; ++i) s += p[i];
+  return s;
+}
+#endif
+
+double read_bandwidth_with(int threads, const std::vector<uint64_t>& buf, uint64_t (*sum)(const uint64_t*, size_t)) {
   std::vector<uint64_t> sink(static_cast<size_t>(threads));
-  const size_t per = n / static_cast<size_t>(threads);
+  const size_t per = buf.size() / static_cast<size_t>(threads);
   constexpr int kPasses = 3;
   const double gbs = best_of(5, [&] {
     const double s = timed_parallel(threads, [&](int t) {
-      for (int p = 0; p < kPasses; ++p) sink[static_cast<size_t>(t)] += sum_slice(buf.data() + static_cast<size_t>(t) * per, per);
+      for (int p = 0; p < kPasses; ++p)
+        sink[static_cast<size_t>(t)] += sum(buf.data() + static_cast<size_t>(t) * per, per);
     });
     return static_cast<double>(per * static_cast<size_t>(threads) * sizeof(uint64_t) * kPasses) / s * 1e-9;
   });
   if (std::find(sink.begin(), sink.end(), uint64_t{1}) != sink.end()) std::puts("");  // keeps sink alive
   return gbs;
+}
+
+// The faster of the baseline and the 512-bit loop (where the CPU has AVX-512).
+double read_bandwidth_gbs(int threads, size_t bytes) {
+  const size_t n = bytes / sizeof(uint64_t);
+  std::vector<uint64_t> buf(n);
+  for (size_t i = 0; i < n; ++i) buf[i] = i;
+  double best = read_bandwidth_with(threads, buf, sum_slice);
+#if defined(__x86_64__)
+  if (navee::cpu_features().avx512f) best = std::max(best, read_bandwidth_with(threads, buf, sum_slice_avx512));
+#endif
+  return best;
 }
 
 #if defined(__x86_64__)

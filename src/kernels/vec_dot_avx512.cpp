@@ -125,13 +125,14 @@ float q4k_dot512(int64_t nb, const block_q4_K* w, const Q4kPairedActs* act, cons
     const block_q4_K& b = w[i];
     const Q4kPairedActs& a = act[i];
     const __m256i s16 = q4k_scales_mins(b.scales);
-    const __m512i sc = _mm512_castsi256_si512(s16);
+    // The 8 i16 scales fill one 128-bit lane: copied to all four, an in-lane byte shuffle spreads them.
+    const __m512i sc = _mm512_broadcast_i32x4(_mm256_castsi256_si128(s16));
     const __m512i q0 = _mm512_loadu_si512(b.qs), q1 = _mm512_loadu_si512(b.qs + 64);
     const __m512i nib[4] = {_mm512_and_si512(q0, m4), _mm512_and_si512(_mm512_srli_epi16(q0, 4), m4),
                             _mm512_and_si512(q1, m4), _mm512_and_si512(_mm512_srli_epi16(q1, 4), m4)};
     __m512i sumi = _mm512_setzero_si512();
     for (int k = 0; k < 4; ++k)
-      sumi = _mm512_dpwssd_epi32(sumi, _mm512_maddubs_epi16(nib[k], a.q[k]), _mm512_permutexvar_epi16(pair_idx[k], sc));
+      sumi = _mm512_dpwssd_epi32(sumi, _mm512_maddubs_epi16(nib[k], a.q[k]), _mm512_shuffle_epi8(sc, pair_idx[k]));
     acc[i & 1] = _mm512_fmadd_ps(_mm512_set1_ps(h2f(b.d) * a.d), _mm512_cvtepi32_ps(sumi), acc[i & 1]);
     const __m128i mins = _mm_madd_epi16(_mm256_extracti128_si256(s16, 1), a.sums);
     acc_min = _mm_fmadd_ps(_mm_set1_ps(-h2f(b.dmin) * a.d), _mm_cvtepi32_ps(mins), acc_min);
@@ -149,12 +150,16 @@ void q4k_tile512(int64_t n, const std::byte* w, size_t w_stride, int n_rows, con
   thread_local std::vector<Q4kPairedActs> paired;
   if (paired.size() < static_cast<size_t>(nb)) paired.resize(static_cast<size_t>(nb));
   pair_q4k_acts(reinterpret_cast<const block_q8_K*>(a), nb, paired.data());
-  // i16 lanes 0..15 take the scale of the pair's first sub-block, 16..31 its second.
+  // Byte shuffles: the i16 lanes of the lower 256 bits take the scale of the pair's first sub-block, those
+  // of the upper 256 bits its second (bytes 2s, 2s + 1 of each 128-bit lane).
   __m512i pair_idx[4];
   const int firsts[4] = {0, 1, 4, 5};
-  for (int k = 0; k < 4; ++k)
-    pair_idx[k] = _mm512_inserti64x4(_mm512_castsi256_si512(_mm256_set1_epi16(static_cast<int16_t>(firsts[k]))),
-                                     _mm256_set1_epi16(static_cast<int16_t>(firsts[k] + 2)), 1);
+  for (int k = 0; k < 4; ++k) {
+    const auto bytes_of = [](int sub) {
+      return _mm256_set1_epi16(static_cast<int16_t>((2 * sub) | ((2 * sub + 1) << 8)));
+    };
+    pair_idx[k] = _mm512_inserti64x4(_mm512_castsi256_si512(bytes_of(firsts[k])), bytes_of(firsts[k] + 2), 1);
+  }
   for (int r = 0; r < n_rows; ++r)
     out[r] = q4k_dot512(nb, reinterpret_cast<const block_q4_K*>(w + static_cast<size_t>(r) * w_stride), paired.data(),
                         pair_idx);
