@@ -192,4 +192,28 @@ void ThreadPool::parallel_for(int64_t n, int64_t grain, const std::function<void
   });
 }
 
+void ThreadPool::parallel_for_balanced(int64_t n, int64_t grain, const std::function<void(int64_t, int64_t)>& fn) {
+  if (n <= 0) return;
+  grain = std::max<int64_t>(1, grain);
+  const int64_t chunks = std::min<int64_t>(n_threads_ * kBalancedChunksPerThread, std::max<int64_t>(1, n / grain));
+  if (chunks <= 1 || n_threads_ == 1) {
+    fn(0, n);
+    return;
+  }
+  std::atomic<int64_t> next{0};
+  struct Split {
+    int64_t n, chunks;
+    std::atomic<int64_t>* next;
+    const std::function<void(int64_t, int64_t)>* fn;
+  } split{n, chunks, &next, &fn};
+  const Split* sp = &split;
+  run([sp](int) {
+    for (int64_t c = sp->next->fetch_add(1, std::memory_order_relaxed); c < sp->chunks;
+         c = sp->next->fetch_add(1, std::memory_order_relaxed)) {
+      const int64_t begin = sp->n * c / sp->chunks, end = sp->n * (c + 1) / sp->chunks;
+      if (begin < end) (*sp->fn)(begin, end);
+    }
+  });
+}
+
 }  // namespace navee

@@ -112,7 +112,7 @@ void matmul(const WeightMatrix& w, const float* x, int64_t n_tokens, float* out,
 
   if (run_gemm(w, k, act, n_tokens, nullptr, w.rows, out, out_stride, pool)) return;
 
-  pool.parallel_for(w.rows, kRowGrain, [&](int64_t row_begin, int64_t row_end) {
+  pool.parallel_for_balanced(w.rows, kRowGrain, [&](int64_t row_begin, int64_t row_end) {
     for (int64_t r0 = row_begin; r0 < row_end; r0 += kTileRows) {
       const int n_rows = static_cast<int>(std::min(kTileRows, row_end - r0));
       const std::byte* w_tile = w.data + static_cast<size_t>(r0) * w_stride;

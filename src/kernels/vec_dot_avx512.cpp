@@ -124,6 +124,7 @@ float q4k_dot512(int64_t nb, const block_q4_K* w, const Q4kPairedActs* act, cons
   for (int64_t i = 0; i < nb; ++i) {
     const block_q4_K& b = w[i];
     const Q4kPairedActs& a = act[i];
+    prefetch_block_ahead<sizeof(block_q4_K)>(&b);
     const __m256i s16 = q4k_scales_mins(b.scales);
     // The 8 i16 scales fill one 128-bit lane: copied to all four, an in-lane byte shuffle spreads them.
     const __m512i sc = _mm512_broadcast_i32x4(_mm256_castsi256_si128(s16));
@@ -179,6 +180,7 @@ float q6k_dot512(int64_t nb, const block_q6_K* w, const block_q8_K* y, const __m
   for (int64_t i = 0; i < nb; ++i) {
     const block_q6_K& b = w[i];
     const block_q8_K& a = y[i];
+    prefetch_block_ahead<sizeof(block_q6_K)>(&b);
     const __m256i s16 = _mm256_cvtepi8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(b.scales)));
     const __m512i sc = _mm512_castsi256_si512(s16);
     __m512i sumi = _mm512_setzero_si512();

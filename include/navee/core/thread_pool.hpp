@@ -33,6 +33,14 @@ class ThreadPool {
   // Splits [0, n) into contiguous chunks of at least `grain` items, one range per thread.
   void parallel_for(int64_t n, int64_t grain, const std::function<void(int64_t begin, int64_t end)>& fn);
 
+  // The same items in about kBalancedChunksPerThread ranges per thread (each at least `grain` items),
+  // handed out in order to whichever thread is free. For loops whose items cost alike but whose threads
+  // do not run alike: memory-bound decode on a shared machine, where with one range each the faster
+  // thread waits for the slower one on every matrix. Which thread runs a range varies from call to call,
+  // so fn must not depend on it.
+  static constexpr int64_t kBalancedChunksPerThread = 4;
+  void parallel_for_balanced(int64_t n, int64_t grain, const std::function<void(int64_t begin, int64_t end)>& fn);
+
  private:
   void worker_loop(int index);
 
