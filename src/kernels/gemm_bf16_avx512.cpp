@@ -32,13 +32,12 @@ __m512bh as_bh(__m512i v) { return (__m512bh)v; }   // NOLINT(google-readability
 __m512i as_bits(__m512bh v) { return (__m512i)v; }  // NOLINT(google-readability-casting)
 
 // Two bf16 values of consecutive columns in one 32-bit slot, the lower column in the low half.
-uint32_t pair_bits(uint16_t lo, uint16_t hi) { return static_cast<uint32_t>(lo) | (static_cast<uint32_t>(hi) << 16); }
-float pair_slot(uint16_t lo, uint16_t hi) { return std::bit_cast<float>(pair_bits(lo, hi)); }
+float pair_slot(uint16_t lo, uint16_t hi) {
+  return std::bit_cast<float>(static_cast<uint32_t>(lo) | (static_cast<uint32_t>(hi) << 16));
+}
 
 uint16_t weight_bf16(const std::byte* row, DType type, int64_t k) {
-  uint16_t h;
-  std::memcpy(&h, row + 2 * k, 2);
-  return type == DType::BF16 ? h : f32_to_bf16(f16_to_f32(h));
+  return f32_to_bf16(gemm_impl::weight_value(row, type, k));
 }
 
 // 32 consecutive values as 16 bf16 pairs: F16 widened and rounded, BF16 as stored.

@@ -151,19 +151,23 @@ void q4k_tile512(int64_t n, const std::byte* w, size_t w_stride, int n_rows, con
   thread_local std::vector<Q4kPairedActs> paired;
   if (paired.size() < static_cast<size_t>(nb)) paired.resize(static_cast<size_t>(nb));
   pair_q4k_acts(reinterpret_cast<const block_q8_K*>(a), nb, paired.data());
-  // Byte shuffles: the i16 lanes of the lower 256 bits take the scale of the pair's first sub-block, those
-  // of the upper 256 bits its second (bytes 2s, 2s + 1 of each 128-bit lane).
-  __m512i pair_idx[4];
-  const int firsts[4] = {0, 1, 4, 5};
-  for (int k = 0; k < 4; ++k) {
-    const auto bytes_of = [](int sub) {
-      return _mm256_set1_epi16(static_cast<int16_t>((2 * sub) | ((2 * sub + 1) << 8)));
-    };
-    pair_idx[k] = _mm512_inserti64x4(_mm512_castsi256_si512(bytes_of(firsts[k])), bytes_of(firsts[k] + 2), 1);
-  }
+  // Byte shuffles, built once: the i16 lanes of the lower 256 bits take the scale of the pair's first
+  // sub-block, those of the upper 256 bits its second (bytes 2s, 2s + 1 of each 128-bit lane).
+  struct PairIndex {
+    __m512i idx[4];
+    PairIndex() {
+      const int firsts[4] = {0, 1, 4, 5};
+      const auto bytes_of = [](int sub) {
+        return _mm256_set1_epi16(static_cast<int16_t>((2 * sub) | ((2 * sub + 1) << 8)));
+      };
+      for (int k = 0; k < 4; ++k)
+        idx[k] = _mm512_inserti64x4(_mm512_castsi256_si512(bytes_of(firsts[k])), bytes_of(firsts[k] + 2), 1);
+    }
+  };
+  static const PairIndex pair;
   for (int r = 0; r < n_rows; ++r)
     out[r] = q4k_dot512(nb, reinterpret_cast<const block_q4_K*>(w + static_cast<size_t>(r) * w_stride), paired.data(),
-                        pair_idx);
+                        pair.idx);
 }
 
 // ---- Q6_K x Q8_K for one token (decode): 64 weights per 512-bit register. In each 128-element half, ql
@@ -198,10 +202,8 @@ float q6k_dot512(int64_t nb, const block_q6_K* w, const block_q8_K* y, const __m
                                  _mm512_permutexvar_epi16(scale_idx[2 * h + 1], sc));
     }
     const __m256i offset = _mm256_madd_epi16(s16, load256(a.bsums));  // x 32
-    const __m512i total = _mm512_sub_epi32(sumi, _mm512_castsi256_si512(_mm256_slli_epi32(offset, 5)));
-    // The cast leaves the upper half of the offset undefined: only its lower 8 lanes are subtracted.
-    const __m512i fixed = _mm512_mask_mov_epi32(sumi, 0x00FF, total);
-    acc[i & 1] = _mm512_fmadd_ps(_mm512_set1_ps(h2f(b.d) * a.d), _mm512_cvtepi32_ps(fixed), acc[i & 1]);
+    const __m512i total = _mm512_sub_epi32(sumi, _mm512_zextsi256_si512(_mm256_slli_epi32(offset, 5)));
+    acc[i & 1] = _mm512_fmadd_ps(_mm512_set1_ps(h2f(b.d) * a.d), _mm512_cvtepi32_ps(total), acc[i & 1]);
   }
   return _mm512_reduce_add_ps(_mm512_add_ps(acc[0], acc[1]));
 }
@@ -212,17 +214,23 @@ void q6k_tile512(int64_t n, const std::byte* w, size_t w_stride, int n_rows, con
     tile<KQ6_K>(n, w, w_stride, n_rows, a, a_stride, n_tok, out, out_stride);
     return;
   }
-  // Register c covers elements 64 c .. 64 c + 63: its i16 lane p (elements 2p, 2p + 1) takes scale 4c + p/8.
-  __m512i scale_idx[4];
-  for (int c = 0; c < 4; ++c) {
-    alignas(64) int16_t idx[32];
-    for (int p = 0; p < 32; ++p) idx[p] = static_cast<int16_t>(4 * c + p / 8);
-    scale_idx[c] = _mm512_load_si512(idx);
-  }
+  // Built once: register c covers elements 64 c .. 64 c + 63, its i16 lane p (elements 2p, 2p + 1) takes
+  // scale 4c + p/8.
+  struct ScaleIndex {
+    __m512i idx[4];
+    ScaleIndex() {
+      for (int c = 0; c < 4; ++c) {
+        alignas(64) int16_t lanes[32];
+        for (int p = 0; p < 32; ++p) lanes[p] = static_cast<int16_t>(4 * c + p / 8);
+        idx[c] = _mm512_load_si512(lanes);
+      }
+    }
+  };
+  static const ScaleIndex scale;
   const int64_t nb = n / QK_K;
   const auto* act = reinterpret_cast<const block_q8_K*>(a);
   for (int r = 0; r < n_rows; ++r)
-    out[r] = q6k_dot512(nb, reinterpret_cast<const block_q6_K*>(w + static_cast<size_t>(r) * w_stride), act, scale_idx);
+    out[r] = q6k_dot512(nb, reinterpret_cast<const block_q6_K*>(w + static_cast<size_t>(r) * w_stride), act, scale.idx);
 }
 
 }  // namespace
